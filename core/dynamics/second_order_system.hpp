@@ -30,6 +30,7 @@
 #include <cstddef>
 #include <limits>
 #include <memory>
+#include <string>
 
 #include "core/exec/view.hpp"
 #include "core/solvers/linear_operator.hpp"
@@ -115,10 +116,34 @@ class SecondOrderSystem {
   virtual void external_force(double t, const Vector& r) const = 0;
   /// Strain energy of the last evaluate; NaN where the system does not compute it.
   virtual double strain_energy() const { return std::numeric_limits<double>::quiet_NaN(); }
+  /// Why the last evaluate returned false (the node, the quantity, its value), for the
+  /// integrator's diagnosis; empty where the system says nothing.
+  virtual std::string rejection() const { return {}; }
+  /// The largest fraction in (0, 1] of the Newton correction delta that the system admits from
+  /// the configuration of its last evaluate: a system with inequality constraints kept by a
+  /// barrier (contact by the constraint function method, whose gaps must stay open) limits its
+  /// iterates to the feasible side, as interior-point methods do. The integrator scales the
+  /// correction by it, and halves the correction again (NewtonOptions::max_backtracks) where
+  /// the next configuration is rejected all the same; a sub-step's predicted increment is
+  /// scaled alike (delta: the guess minus the previous stage's increment, whose configuration
+  /// the system evaluated last). 1 by default.
+  virtual double admissible_step(const Vector& /*delta*/) const { return 1.0; }
 
   /// Whether the system has its own damping operator C (apply/assemble/block_diagonal of
   /// Operator::damping are called only then).
   virtual bool has_damping() const { return false; }
+  /// Whether C is independent of the configuration and the velocity (then the integrator
+  /// assembles it once; otherwise at every linear solve). Viscous dashpots: true; contact
+  /// damping, which acts on the nodes in contact, and friction: false.
+  virtual bool constant_damping() const { return true; }
+  /// The system's own damping force d(u, v) at the current configuration and velocity v, for
+  /// the residual M a + d + f = r (called only if has_damping()). The default C v is the linear
+  /// viscous force; a system whose force is nonlinear in v (regularised Coulomb friction)
+  /// overrides it, and its Operator::damping is then the tangent dd/dv at the configuration and
+  /// the v of the last call (which the integrator makes just before asking for the tangent).
+  virtual void damping_force(const Vector& v, const Vector& d) {
+    apply(Operator::damping, v, d);
+  }
   /// Whether M is independent of the configuration (then the integrator assembles it once).
   virtual bool constant_mass() const { return true; }
   /// y = op x (unmasked), at the current configuration; x and y distinct, n values each.

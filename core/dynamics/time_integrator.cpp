@@ -162,8 +162,10 @@ void TimeIntegrator::initialize(double t0, const Vector& v0, const Vector& a0) {
     else
       m_blocks_ = system_.block_diagonal(Operator::mass);
   }
-  if (system_.has_damping()) {
-    // The system's own C is taken as constant (viscous dashpots): assembled once.
+  c_assembled_ = {};
+  c_blocks_ = {};
+  if (system_.has_damping() && system_.constant_damping()) {
+    // A constant C (viscous dashpots) is assembled once; any other at every linear solve.
     if (options_.linear_solver == LinearSolver::direct)
       c_assembled_ = system_.assemble(Operator::damping);
     else
@@ -177,7 +179,7 @@ void TimeIntegrator::initialize(double t0, const Vector& v0, const Vector& a0) {
   Attempt& w = *work_;
   // d = C v + alpha M v + beta K v
   blas::fill<>(0.0, d_);
-  if (system_.has_damping()) system_.apply(Operator::damping, v_, d_);
+  if (system_.has_damping()) system_.damping_force(v_, d_);
   if (options_.rayleigh.alpha != 0.0) {
     system_.apply(Operator::mass, v_, w.tmp);
     blas::axpy<>(options_.rayleigh.alpha, w.tmp, d_);
@@ -351,6 +353,17 @@ bool TimeIntegrator::solve_substep(int k, double h, Attempt& w) {
   if (options_.predictor == Predictor::system)
     system_.predict(*w.start, t_ + prev.fraction * h, prev.du, t_k, w.du);
   mask(w.du);
+  {
+    // The guess is a correction from the previous stage, whose configuration the system
+    // evaluated last: keep it feasible as Newton's corrections are kept.
+    blas::copy<>(w.du, w.delta);
+    blas::axpy<>(-1.0, prev.du, w.delta);
+    const double admissible = std::clamp(system_.admissible_step(w.delta), 0.0, 1.0);
+    if (admissible < 1.0) {
+      blas::copy<>(prev.du, w.du);
+      blas::axpy<>(admissible, w.delta, w.du);
+    }
+  }
 
   // R(du) at the system's current iterate; false if the system rejects the configuration.
   const auto residual = [&](const Vector& du, bool with_tangent, double& norm, double& scale) {
@@ -370,7 +383,7 @@ bool TimeIntegrator::solve_substep(int k, double h, Attempt& w) {
     mask(w.a);
     mask(w.v);
     blas::fill<>(0.0, w.d);
-    if (system_.has_damping()) system_.apply(Operator::damping, w.v, w.d);
+    if (system_.has_damping()) system_.damping_force(w.v, w.d);
     if (ray.alpha != 0.0 || ray.beta != 0.0) {
       if (ray.alpha != 0.0) {
         system_.apply(Operator::mass, w.v, w.tmp);
@@ -406,10 +419,24 @@ bool TimeIntegrator::solve_substep(int k, double h, Attempt& w) {
   w.history.clear();
   double last_correction = std::numeric_limits<double>::infinity();
   double previous_norm = std::numeric_limits<double>::infinity();
+  double applied = 0.0;  // the fraction of the last correction w.delta that du holds
   for (int it = 0;; ++it) {
     double norm = 0.0, scale = 0.0;
-    if (!residual(w.du, true, norm, scale)) {
-      w.why = "the system rejected the configuration (evaluate returned false)";
+    bool admitted = residual(w.du, true, norm, scale);
+    // A rejected configuration after a correction: back along it, halving.
+    for (int b = 0; !admitted && it > 0 && b < nw.max_backtracks; ++b) {
+      applied *= 0.5;
+      blas::axpy<>(-applied, w.delta, w.du);
+      last_correction = applied * masked_norm(w.delta, free_);
+      admitted = residual(w.du, true, norm, scale);
+    }
+    if (!admitted) {
+      const std::string reason = system_.rejection();
+      w.why = "the system rejected the configuration (evaluate returned false" +
+              (reason.empty() ? std::string() : ": " + reason) + ")" +
+              (it > 0 ? " after " + std::to_string(nw.max_backtracks) +
+                            " halvings of the correction"
+                      : std::string());
       w.failed_substep = k;
       return false;
     }
@@ -443,8 +470,16 @@ bool TimeIntegrator::solve_substep(int k, double h, Attempt& w) {
       return false;
     }
     mask(w.delta);
+    // The system's feasible fraction (a barrier's gaps kept open), 1 for most.
+    const double admissible = std::clamp(system_.admissible_step(w.delta), 0.0, 1.0);
+    if (!(admissible > 0.0)) {
+      w.why = "the system admits no step along the correction";
+      w.iterations += it;
+      w.failed_substep = k;
+      return false;
+    }
     if (nw.line_search) {
-      double step = 1.0;
+      double step = admissible;
       for (int ls = 0; ls < 4; ++ls) {
         blas::copy<>(w.du, w.du_trial);
         blas::axpy<>(step, w.delta, w.du_trial);
@@ -453,11 +488,12 @@ bool TimeIntegrator::solve_substep(int k, double h, Attempt& w) {
         step *= 0.5;
       }
       blas::axpy<>(step, w.delta, w.du);
-      last_correction = step * masked_norm(w.delta, free_);
+      applied = step;
     } else {
-      blas::axpy<>(1.0, w.delta, w.du);
-      last_correction = masked_norm(w.delta, free_);
+      blas::axpy<>(admissible, w.delta, w.du);
+      applied = admissible;
     }
+    last_correction = applied * masked_norm(w.delta, free_);
   }
 
   // The converged sub-step becomes stage k + 1; work integrals over it.

@@ -75,6 +75,10 @@ struct NewtonOptions {
   /// Backtracking: halve the correction while ||R|| grows, at most 4 times (off by default, as in
   /// the static solver: thin shells' good Newton steps first raise the residual).
   bool line_search = false;
+  /// Where the configuration after a correction is rejected (evaluate returns false, e.g. a
+  /// contact gap closed through), the correction is halved up to this many times before the
+  /// sub-step fails (and the step is cut).
+  int max_backtracks = 6;
 };
 
 struct StepControl {
