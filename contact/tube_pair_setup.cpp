@@ -109,6 +109,19 @@ RobotPairMeshes robot_c_meshes(mesh::ElementType type, int n_circ, int n_arc) {
   return r;
 }
 
+StraightPairMeshes straight_pair_meshes(double clearance, double shift, int n_circ) {
+  constexpr double kRo = 1.22, kTo = 0.22, kTi = 0.2, kLo = 12.5, kLi = 10.0, kCell = 1.25;
+  const double pi = std::numbers::pi;
+  StraightPairMeshes p;
+  p.outer = quad4_tube(kRo, kTo, kLo, 0.0, n_circ, static_cast<int>(std::lround(kLo / kCell)));
+  turn_rings(p.outer, {Segment{SegmentKind::straight, kLo, 0.0}}, kRo, -pi / n_circ);
+  p.inner_mid_radius = (kRo - kTo / 2) * std::cos(pi / n_circ) - clearance - kTi / 2;
+  p.inner = quad4_tube(p.inner_mid_radius, kTi, kLi, 0.0, n_circ,
+                       static_cast<int>(std::lround(kLi / kCell)));
+  for (std::size_t n = 0; n < p.inner.nodes(); ++n) p.inner.x(n, 2) += shift;
+  return p;
+}
+
 BentPairResult solve_bent_pair(const BentPairSpec& spec) {
   constexpr double kPi = std::numbers::pi;
   const int n_circ = spec.n_circ;

@@ -59,6 +59,20 @@ struct RobotPairMeshes {
 };
 RobotPairMeshes robot_c_meshes(mesh::ElementType type, int n_circ, int n_arc);
 
+/// Two straight nested MITC4 tubes of n_circ cells around (the contact mechanics tests' set-up,
+/// tests/contact/test_tube_contact_mechanics.cpp and test_tube_pair_dynamics.cpp): an outer tube
+/// (mid radius 1.22, wall 0.22, 12.5 mm in rings of 1.25 mm) with its rings turned by -pi/n_circ,
+/// so that its bore's flats are centred at phi = 2 pi k / n_circ, and an inner tube (wall 0.2,
+/// 10 mm in rings of 1.25 mm) with its nodes at those angles (facing the flats' centres: no inner
+/// node on a longitudinal edge between two faces), its outside `clearance` inside the flats and
+/// its base moved by `shift` along the axis (every inner node strictly inside the outer tube's
+/// length for shift in (0, 2.5)). Nothing is fixed.
+struct StraightPairMeshes {
+  mesh::ShellMesh outer, inner;
+  double inner_mid_radius = 0.0;
+};
+StraightPairMeshes straight_pair_meshes(double clearance, double shift, int n_circ = 8);
+
 /// The nested pair. Outer: mid radius 1.22, wall 0.22 (bore 1.11); inner: wall 0.2, its outside
 /// `clearance` below the flats of the faceted bore, (1.22 - 0.11) cos(pi / n_circ), its rings
 /// turned by half a sector so that its nodes face the flats. Inner length L (n_circ x

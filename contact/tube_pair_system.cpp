@@ -129,6 +129,10 @@ void TubePairSystem::update_contacts() {
         p.dof[k] = base + d;
         p.grad[k] = s.is_fixed(5 * node + d) ? 0.0 : entries[d];
       }
+      const auto bb = static_cast<std::size_t>(b);
+      p.weight[bb] = cb;
+      p.arm_alpha[bb] = -cb * offset * s.frame_v2(node);
+      p.arm_beta[bb] = cb * offset * s.frame_v1(node);
     }
     const MultiplierSolve m = local_multiplier(p.gap);
     if (!had_contact_[i]) {

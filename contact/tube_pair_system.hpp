@@ -111,6 +111,14 @@ struct ContactPoint {
   int count = 0;          ///< entries of the gradient row: 5 (1 + face nodes)
   std::array<std::size_t, 35> dof{};
   std::array<double, 35> grad{};  ///< G_i at dof (fixed DOFs 0)
+  /// The relative motion of the contact point, per node block b of the row (dof[5 b .. 5 b + 4]):
+  /// the contactor point's velocity minus the target point's is
+  ///   v_rel = sum_b weight_b u_dot_b + arm_alpha_b alpha_dot_b + arm_beta_b beta_dot_b,
+  /// weight_b = c_b (1, -N_a(xi*)), arm_alpha_b = -c_b (sigma_b t_b / 2) V2_b, arm_beta_b =
+  /// c_b (sigma_b t_b / 2) V1_b (the offset point y = x + sigma (t/2) V), fixed DOFs included
+  /// (their rates are the integrator's business). G's entries are n . (these): the gap's rate.
+  std::array<double, 7> weight{};
+  std::array<Eigen::Vector3d, 7> arm_alpha{}, arm_beta{};
 };
 
 /// A summary of the contact state.

@@ -1,8 +1,8 @@
 // SPDX-License-Identifier: MIT
 // Contact mechanics of two nested MITC4 tubes (issue 5): frictionless axial sliding (no axial
 // resistance, no work done by the contact) and a contact patch test (uniform multipliers under a
-// uniform internal pressure, in equilibrium with the load). Small meshes of 8 around; the set-up is
-// this file's own (after tests/contact/test_tube_pair_solvers.cpp).
+// uniform internal pressure, in equilibrium with the load). Small meshes of 8 around
+// (contact/tube_pair_setup.hpp, straight_pair_meshes).
 //
 // Mesh set-up common to both: a straight outer tube (12.5 mm, 10 rings of elements of 1.25 mm)
 // with its rings turned by -pi/8, so that its bore's flats are centred at phi = k pi/4; a straight
@@ -26,6 +26,7 @@
 #include <cmath>
 #include <cstdio>
 #include <numbers>
+#include <utility>
 #include <vector>
 
 #include "contact/tube_pair_setup.hpp"
@@ -47,36 +48,19 @@ constexpr int kCirc = 8;
 constexpr double kRo = 1.22, kTo = 0.22, kTi = 0.2;
 constexpr double kLo = 12.5, kLi = 10.0, kDs = 1.25;
 
-/// A straight MITC4 tube of kCirc cells around.
-mesh::ShellMesh tube(double mid_radius, double wall, double length, int n_axial) {
-  return quad4_tube(mid_radius, wall, length, 0.0, kCirc, n_axial);
-}
-
 struct Pair {
   mesh::ShellMesh mo, mi;
   ShellSystem so, si;
   double ri;
-  /// shift: the inner tube's base along the axis [mm].
-  Pair(double clearance, double shift)
-      : mo(make_outer()),
-        mi(make_inner(clearance, shift)),
+  /// shift: the inner tube's base along the axis [mm] (contact/tube_pair_setup.hpp,
+  /// straight_pair_meshes).
+  Pair(double clearance, double shift) : Pair(straight_pair_meshes(clearance, shift, kCirc)) {}
+  explicit Pair(StraightPairMeshes m)
+      : mo(std::move(m.outer)),
+        mi(std::move(m.inner)),
         so(mo.x, mo.director, mo.thickness, mo.connectivity, kNitinol),
         si(mi.x, mi.director, mi.thickness, mi.connectivity, kNitinol),
-        ri(inner_radius(clearance)) {}
-  static double inner_radius(double clearance) {
-    return (kRo - kTo / 2) * std::cos(kPi / kCirc) - clearance - kTi / 2;
-  }
-  static mesh::ShellMesh make_outer() {
-    mesh::ShellMesh m = tube(kRo, kTo, kLo, static_cast<int>(std::lround(kLo / kDs)));
-    turn_rings(m, {Segment{SegmentKind::straight, kLo, 0.0}}, kRo, -kPi / kCirc);
-    return m;
-  }
-  static mesh::ShellMesh make_inner(double clearance, double shift) {
-    mesh::ShellMesh m =
-        tube(inner_radius(clearance), kTi, kLi, static_cast<int>(std::lround(kLi / kDs)));
-    for (std::size_t n = 0; n < m.nodes(); ++n) m.x(n, 2) += shift;
-    return m;
-  }
+        ri(m.inner_mid_radius) {}
   const std::vector<int>& inner_base() const { return mi.node_sets.at("base"); }
 };
 

@@ -1,0 +1,357 @@
+// SPDX-License-Identifier: MIT
+#include "contact/tube_pair_dynamics.hpp"
+
+#include <cmath>
+#include <sstream>
+#include <stdexcept>
+
+#include "contact/contact_laws.hpp"
+
+namespace ctrfe::contact {
+
+namespace {
+
+using Vec3 = Eigen::Vector3d;
+using Mat3 = Eigen::Matrix3d;
+
+class PairSnapshot final : public dynamics::SecondOrderSystem::Snapshot {
+ public:
+  std::unique_ptr<Snapshot> outer, inner;  // the tubes' own, for their predictors
+  TubePairSystem::State state;
+};
+
+int node_blocks(const ContactPoint& p) { return p.count / 5; }
+
+/// v_rel = B x (ContactPoint::weight / arm_alpha / arm_beta).
+Vec3 relative_motion(const ContactPoint& p, const dynamics::Vector& x) {
+  Vec3 v = Vec3::Zero();
+  for (int b = 0; b < node_blocks(p); ++b) {
+    const auto bb = static_cast<std::size_t>(b);
+    const std::size_t base = p.dof[5 * bb];
+    v += p.weight[bb] * Vec3(x(base), x(base + 1), x(base + 2)) + p.arm_alpha[bb] * x(base + 3) +
+         p.arm_beta[bb] * x(base + 4);
+  }
+  return v;
+}
+
+/// y += B^T F.
+void spread(const ContactPoint& p, const Vec3& F, const dynamics::Vector& y) {
+  for (int b = 0; b < node_blocks(p); ++b) {
+    const auto bb = static_cast<std::size_t>(b);
+    const std::size_t base = p.dof[5 * bb];
+    for (std::size_t d = 0; d < 3; ++d) y(base + d) += p.weight[bb] * F(static_cast<long>(d));
+    y(base + 3) += p.arm_alpha[bb].dot(F);
+    y(base + 4) += p.arm_beta[bb].dot(F);
+  }
+}
+
+/// B as a 3 x count matrix (columns in the order of p.dof).
+Eigen::Matrix<double, 3, Eigen::Dynamic> motion_matrix(const ContactPoint& p) {
+  Eigen::Matrix<double, 3, Eigen::Dynamic> B = Eigen::Matrix<double, 3, Eigen::Dynamic>::Zero(3, p.count);
+  for (int b = 0; b < node_blocks(p); ++b) {
+    const auto bb = static_cast<std::size_t>(b);
+    for (int d = 0; d < 3; ++d) B(d, 5 * b + d) = p.weight[bb];
+    B.col(5 * b + 3) = p.arm_alpha[bb];
+    B.col(5 * b + 4) = p.arm_beta[bb];
+  }
+  return B;
+}
+
+Eigen::SparseMatrix<double> block_diagonal_matrix(const Eigen::SparseMatrix<double>& a,
+                                                  const Eigen::SparseMatrix<double>& b) {
+  std::vector<Eigen::Triplet<double>> t;
+  t.reserve(static_cast<std::size_t>(a.nonZeros() + b.nonZeros()));
+  for (int c = 0; c < a.outerSize(); ++c)
+    for (Eigen::SparseMatrix<double>::InnerIterator it(a, c); it; ++it)
+      t.emplace_back(it.row(), it.col(), it.value());
+  for (int c = 0; c < b.outerSize(); ++c)
+    for (Eigen::SparseMatrix<double>::InnerIterator it(b, c); it; ++it)
+      t.emplace_back(a.rows() + it.row(), a.cols() + it.col(), it.value());
+  Eigen::SparseMatrix<double> m(a.rows() + b.rows(), a.cols() + b.cols());
+  m.setFromTriplets(t.begin(), t.end());
+  return m;
+}
+
+exec::View<double***> stacked(const exec::View<double***>& a, const exec::View<double***>& b) {
+  exec::View<double***> out("pair_dynamics::blocks", a.extent(0) + b.extent(0), 5, 5);
+  for (std::size_t n = 0; n < a.extent(0); ++n)
+    for (std::size_t i = 0; i < 5; ++i)
+      for (std::size_t j = 0; j < 5; ++j) out(n, i, j) = a(n, i, j);
+  for (std::size_t n = 0; n < b.extent(0); ++n)
+    for (std::size_t i = 0; i < 5; ++i)
+      for (std::size_t j = 0; j < 5; ++j) out(a.extent(0) + n, i, j) = b(n, i, j);
+  return out;
+}
+
+void check_option(bool ok, const char* key, const std::string& range, double value) {
+  if (ok) return;
+  std::ostringstream s;
+  s << "TubePairDynamics: " << key << " = " << value << " is out of range (" << range << ")";
+  throw std::invalid_argument(s.str());
+}
+
+}  // namespace
+
+TubePairDynamics::TubePairDynamics(TubePairSystem& pair, kernels::ShellDynamics& outer,
+                                   kernels::ShellDynamics& inner, ContactDissipationOptions options)
+    : pair_(pair),
+      outer_(outer),
+      inner_(inner),
+      options_(options),
+      v_last_("pair_dynamics::v", pair.dofs()),
+      xo_("pair_dynamics::xo", pair.outer().dofs()),
+      xi_("pair_dynamics::xi", pair.inner().dofs()),
+      yo_("pair_dynamics::yo", pair.outer().dofs()),
+      yi_("pair_dynamics::yi", pair.inner().dofs()) {
+  if (&outer.shell() != &pair.outer() || &inner.shell() != &pair.inner())
+    throw std::invalid_argument(
+        "TubePairDynamics: the tubes' dynamics must be those of the pair's outer and inner shells");
+  if (pair.options().multipliers != MultiplierUpdate::local)
+    throw std::invalid_argument(
+        "TubePairDynamics: the pair's multipliers must be local (MultiplierUpdate::local): the "
+        "contact force is then a function of the configuration");
+  const ContactDissipationOptions& o = options_;
+  check_option(o.damping_normal >= 0.0, "damping_normal", ">= 0", o.damping_normal);
+  check_option(o.damping_tangential >= 0.0, "damping_tangential", ">= 0", o.damping_tangential);
+  check_option(o.damping_distance > 0.0, "damping_distance", "> 0", o.damping_distance);
+  check_option(o.friction >= 0.0, "friction", ">= 0", o.friction);
+  check_option(o.friction_velocity > 0.0, "friction_velocity", "> 0", o.friction_velocity);
+  check_option(o.keep_fraction >= 0.0 && o.keep_fraction < 1.0, "keep_fraction", "[0, 1)",
+               o.keep_fraction);
+}
+
+double TubePairDynamics::damping_share(double gap) const {
+  const double d = options_.damping_distance;
+  if (gap <= d) return 1.0;
+  if (gap >= 2.0 * d) return 0.0;
+  const double x = (gap - d) / d;  // 0 .. 1
+  return 1.0 - x * x * (3.0 - 2.0 * x);
+}
+
+double TubePairDynamics::contact_energy() const {
+  double e = 0.0;
+  const TubePairOptions& o = pair_.options();
+  for (const ContactPoint& p : pair_.contacts()) {
+    if (!p.found) continue;
+    if (o.law == ContactLaw::constraint_function) {
+      if (p.gap > 0.0) e -= o.eps_N * std::log(p.gap / o.broad.search_radius);
+    } else if (p.gap < 0.0) {
+      e += 0.5 * o.penalty_stiffness * p.gap * p.gap;
+    }
+  }
+  return e;
+}
+
+void TubePairDynamics::split(const Vector& x, const Vector& xo, const Vector& xi) const {
+  const std::size_t off = pair_.inner_offset();
+  for (std::size_t k = 0; k < xo.size(); ++k) xo(k) = x(k);
+  for (std::size_t k = 0; k < xi.size(); ++k) xi(k) = x(off + k);
+}
+
+void TubePairDynamics::join(const Vector& xo, const Vector& xi, const Vector& x) const {
+  const std::size_t off = pair_.inner_offset();
+  for (std::size_t k = 0; k < xo.size(); ++k) x(k) = xo(k);
+  for (std::size_t k = 0; k < xi.size(); ++k) x(off + k) = xi(k);
+}
+
+std::unique_ptr<dynamics::SecondOrderSystem::Snapshot> TubePairDynamics::save() const {
+  auto s = std::make_unique<PairSnapshot>();
+  s->outer = outer_.save();
+  s->inner = inner_.save();
+  s->state = pair_.save();
+  return s;
+}
+
+void TubePairDynamics::restore(const Snapshot& s) {
+  pair_.restore(dynamic_cast<const PairSnapshot&>(s).state);
+}
+
+bool TubePairDynamics::predict(const Snapshot& start, double t_previous,
+                               const Vector& du_previous, double t, const Vector& du) {
+  const auto& s = dynamic_cast<const PairSnapshot&>(start);
+  split(du_previous, xo_, xi_);
+  split(du, yo_, yi_);
+  const bool o = outer_.predict(*s.outer, t_previous, xo_, t, yo_);
+  const bool i = inner_.predict(*s.inner, t_previous, xi_, t, yi_);
+  join(yo_, yi_, du);
+  return o || i;
+}
+
+void TubePairDynamics::set_time(double t) {
+  outer_.set_time(t);
+  inner_.set_time(t);
+}
+
+void TubePairDynamics::transport(const Vector& du_step, const Vector& v, const Vector& a) {
+  Vector vo("pair_dynamics::vo", xo_.size()), vi("pair_dynamics::vi", xi_.size());
+  split(du_step, xo_, xi_);
+  split(v, vo, vi);
+  split(a, yo_, yi_);
+  outer_.transport(xo_, vo, yo_);
+  inner_.transport(xi_, vi, yi_);
+  join(vo, vi, v);
+  join(yo_, yi_, a);
+}
+
+bool TubePairDynamics::evaluate(bool with_tangent) {
+  energy_ = pair_.evaluate(with_tangent);
+  rejection_.clear();
+  if (!std::isfinite(energy_)) {
+    rejection_ = "the shells' strain energy is not finite";
+    return false;
+  }
+  if (pair_.options().law != ContactLaw::constraint_function) return true;
+  for (const ContactPoint& p : pair_.contacts())
+    if (p.found && !(p.gap > 0.0)) {
+      std::ostringstream s;
+      s << "inner node " << p.node << " has the gap " << p.gap << " mm to outer face " << p.face
+        << " (the constraint function admits only g > 0)";
+      rejection_ = s.str();
+      return false;
+    }
+  return true;
+}
+
+void TubePairDynamics::internal_force(const Vector& f) const {
+  pair_.internal_force(f);
+  for (const ContactPoint& p : pair_.contacts()) {
+    if (!p.found) continue;
+    for (int k = 0; k < p.count; ++k)
+      f(p.dof[static_cast<std::size_t>(k)]) -= p.lambda * p.grad[static_cast<std::size_t>(k)];
+  }
+}
+
+void TubePairDynamics::external_force(double t, const Vector& r) const {
+  outer_.external_force(t, yo_);
+  inner_.external_force(t, yi_);
+  join(yo_, yi_, r);
+}
+
+double TubePairDynamics::admissible_step(const Vector& delta) const {
+  if (pair_.options().law != ContactLaw::constraint_function) return 1.0;
+  return pair_.max_step(delta, options_.keep_fraction);
+}
+
+bool TubePairDynamics::has_damping() const {
+  return options_.damping_normal > 0.0 || options_.damping_tangential > 0.0 ||
+         options_.friction > 0.0;
+}
+
+bool TubePairDynamics::constant_mass() const {
+  return outer_.constant_mass() && inner_.constant_mass();
+}
+
+Mat3 TubePairDynamics::dissipation_tangent(const ContactPoint& p, const Vec3& v) const {
+  const ContactDissipationOptions& o = options_;
+  Mat3 t = damping_share(p.gap) *
+           contact_damping(v, p.normal, o.damping_normal, o.damping_tangential).dforce_dv;
+  if (o.friction > 0.0) {
+    const Mat3 tangential = Mat3::Identity() - p.normal * p.normal.transpose();
+    const VelocitySplit s = split_velocity(v, p.normal);
+    // The friction on the contactor is -(its resisting force): its derivative enters negated.
+    t -= regularized_friction(s.tangential, o.friction, p.lambda, o.friction_velocity).dforce_dv *
+         tangential;
+  }
+  return t;
+}
+
+void TubePairDynamics::damping_force(const Vector& v, const Vector& d) {
+  for (std::size_t k = 0; k < v.size(); ++k) {
+    v_last_(k) = v(k);
+    d(k) = 0.0;
+  }
+  const ContactDissipationOptions& o = options_;
+  for (const ContactPoint& p : pair_.contacts()) {
+    if (!p.found) continue;
+    const Vec3 vr = relative_motion(p, v);
+    Vec3 F = damping_share(p.gap) *
+             contact_damping(vr, p.normal, o.damping_normal, o.damping_tangential).force;
+    if (o.friction > 0.0)
+      F -= regularized_friction(split_velocity(vr, p.normal).tangential, o.friction, p.lambda,
+                                o.friction_velocity)
+               .force;
+    spread(p, F, d);
+  }
+}
+
+void TubePairDynamics::apply(dynamics::Operator op, const Vector& x, const Vector& y) const {
+  if (op == dynamics::Operator::damping) {
+    for (std::size_t k = 0; k < y.size(); ++k) y(k) = 0.0;  // the contact's alone
+  } else {
+    split(x, xo_, xi_);
+    outer_.apply(op, xo_, yo_);
+    inner_.apply(op, xi_, yi_);
+    join(yo_, yi_, y);
+    if (op == dynamics::Operator::mass) return;
+  }
+  for (const ContactPoint& p : pair_.contacts()) {
+    if (!p.found) continue;
+    if (op == dynamics::Operator::stiffness) {
+      double gx = 0.0;
+      for (int k = 0; k < p.count; ++k)
+        gx += p.grad[static_cast<std::size_t>(k)] * x(p.dof[static_cast<std::size_t>(k)]);
+      const double s = p.cf.stiffness() * gx;
+      for (int k = 0; k < p.count; ++k)
+        y(p.dof[static_cast<std::size_t>(k)]) += s * p.grad[static_cast<std::size_t>(k)];
+    } else {
+      spread(p, dissipation_tangent(p, relative_motion(p, v_last_)) * relative_motion(p, x), y);
+    }
+  }
+}
+
+dynamics::SparseMatrix TubePairDynamics::assemble(dynamics::Operator op) const {
+  switch (op) {
+    case dynamics::Operator::mass:
+      return block_diagonal_matrix(outer_.assemble(op), inner_.assemble(op));
+    case dynamics::Operator::stiffness:
+      return pair_.assemble();
+    case dynamics::Operator::damping:
+      break;
+  }
+  std::vector<Eigen::Triplet<double>> t;
+  for (const ContactPoint& p : pair_.contacts()) {
+    if (!p.found) continue;
+    const auto B = motion_matrix(p);
+    const Eigen::MatrixXd c =
+        B.transpose() * dissipation_tangent(p, relative_motion(p, v_last_)) * B;
+    for (int i = 0; i < p.count; ++i)
+      for (int j = 0; j < p.count; ++j)
+        if (c(i, j) != 0.0)
+          t.emplace_back(static_cast<int>(p.dof[static_cast<std::size_t>(i)]),
+                         static_cast<int>(p.dof[static_cast<std::size_t>(j)]), c(i, j));
+  }
+  const auto n = static_cast<int>(dofs());
+  dynamics::SparseMatrix m(n, n);
+  m.setFromTriplets(t.begin(), t.end());
+  return m;
+}
+
+exec::View<double***> TubePairDynamics::block_diagonal(dynamics::Operator op) const {
+  if (op == dynamics::Operator::mass)
+    return stacked(outer_.block_diagonal(op), inner_.block_diagonal(op));
+  exec::View<double***> blocks =
+      op == dynamics::Operator::stiffness
+          ? stacked(pair_.outer().block_diagonal(), pair_.inner().block_diagonal())
+          : exec::View<double***>("pair_dynamics::blocks", dofs() / 5, 5, 5);
+  for (const ContactPoint& p : pair_.contacts()) {
+    if (!p.found) continue;
+    Eigen::MatrixXd c;
+    if (op == dynamics::Operator::stiffness) {
+      const Eigen::Map<const Eigen::VectorXd> g(p.grad.data(), p.count);
+      c = p.cf.stiffness() * g * g.transpose();
+    } else {
+      const auto B = motion_matrix(p);
+      c = B.transpose() * dissipation_tangent(p, relative_motion(p, v_last_)) * B;
+    }
+    for (int b = 0; b < node_blocks(p); ++b) {
+      const std::size_t node = p.dof[static_cast<std::size_t>(5 * b)] / 5;
+      for (int i = 0; i < 5; ++i)
+        for (int j = 0; j < 5; ++j)
+          blocks(node, static_cast<std::size_t>(i), static_cast<std::size_t>(j)) +=
+              c(5 * b + i, 5 * b + j);
+    }
+  }
+  return blocks;
+}
+
+}  // namespace ctrfe::contact

@@ -1,0 +1,124 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+/// @file tube_pair_dynamics.hpp
+/// Two nested shell tubes in contact as one dynamics::SecondOrderSystem (issue 5; docs/contact.md,
+/// "Stage 3: contact in the dynamics"): the TubePairSystem's shells and contact, each tube's mass,
+/// loads and prescribed motions from its kernels::ShellDynamics, and the dissipation of the
+/// contact: the damping of the paper's eq. (14) and an optional regularised Coulomb friction.
+///
+/// **Forces.** The DOFs are the pair's (outer first). f(u) = f_int - f_c: the contact force
+/// f_c = sum_i lambda_i G_i^T with the multipliers condensed locally (lambda_i = eps_N / g_i,
+/// MultiplierUpdate::local; or the penalty's k_p <-g_i>) is a function of the configuration, so
+/// it is part of the internal force and K = K_shells + sum_i k_i G_i^T G_i its tangent
+/// (TubePairSystem::assemble; the normal's variation left out, as there).
+///
+/// **Feasibility.** Under the constraint function a gap g_i <= 0 has no multiplier: evaluate()
+/// rejects such a configuration (rejection() names the node, its face and the gap) and
+/// admissible_step() keeps every open gap at least keep_fraction of itself in the
+/// linearisation (TubePairSystem::max_step), for each Newton correction and each sub-step's guess.
+///
+/// **Dissipation** (damping_force; has_damping() when any coefficient is > 0). Per contactor node
+/// i with a contact point, the relative velocity of the contact point v = B_i u_dot
+/// (ContactPoint::weight / arm_alpha / arm_beta: the contactor's offset point minus the target
+/// face's) split along the normal n_i into v_N and v_T, and the resisting force on the contactor
+///   F_i = s(g_i) (C_N v_N + C_T v_T) + mu lambda_i v_T / sqrt(|v_T|^2 + eps_T^2),
+/// the target face getting -F_i (distributed by B_i^T: d = sum_i B_i^T F_i). The first term is
+/// eq. (14) between the nodes in contact (contact_laws.hpp, contact_damping): s(g) = 1 for g <=
+/// damping_distance, 0 beyond twice it, a C^1 cubic between (a node "in contact" is one within the
+/// gaps the barrier keeps under load, eps_N / g ~ 1e-5 / 1e-3 N; the ramp keeps d continuous as
+/// nodes come and go). The second is the regularised Coulomb law (regularized_friction) with the
+/// node's normal force lambda_i. The damping tangent C = sum_i B_i^T (dF_i / dv) B_i at the
+/// velocity of the last damping_force call: s (C_N n n^T + C_T (I - n n^T)) + mu lambda (I / q -
+/// v_T v_T^T / q^3) (I - n n^T). Left out of the tangents: F's change with the configuration
+/// (through s(g), lambda, n and B). Regularised friction needs eps_T resolved by the step, like
+/// every such law (tests/dynamics/test_friction_and_barrier.cpp: Newton cycles between the two
+/// branches of a near-sign function when mu lambda / eps_T >> the step's inertia and stiffness).
+///
+/// **Prescribed DOFs.** Their velocities are not in the integrator's vectors (zero there), so a
+/// contact point on a prescribed node sees its motion as zero in v: the damping and friction at
+/// a clamped ring are those of a ring at rest.
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "contact/tube_pair_system.hpp"
+#include "core/dynamics/second_order_system.hpp"
+#include "kernels/shell/shell_dynamics.hpp"
+
+namespace ctrfe::contact {
+
+struct ContactDissipationOptions {
+  double damping_normal = 0.0;      ///< C_N [N s/mm], >= 0
+  double damping_tangential = 0.0;  ///< C_T [N s/mm], >= 0
+  double damping_distance = 2e-3;   ///< gap of full damping [mm] (none beyond twice it), > 0
+  double friction = 0.0;            ///< mu, >= 0
+  double friction_velocity = 1e-3;  ///< eps_T [mm/s], > 0
+  /// admissible_step: the fraction of each open gap a step must keep, in [0, 1).
+  double keep_fraction = 0.01;
+};
+
+class TubePairDynamics final : public dynamics::SecondOrderSystem {
+ public:
+  using Vector = dynamics::Vector;
+
+  /// `outer` and `inner` are the dynamics of pair.outer() and pair.inner() (the same shell
+  /// objects); all three must outlive this object.
+  /// @throws std::invalid_argument if they are not, if the pair's multipliers are not local, or
+  ///         for an option out of its range (named)
+  TubePairDynamics(TubePairSystem& pair, kernels::ShellDynamics& outer,
+                   kernels::ShellDynamics& inner, ContactDissipationOptions options);
+
+  TubePairSystem& pair() { return pair_; }
+  const TubePairSystem& pair() const { return pair_; }
+  const ContactDissipationOptions& options() const { return options_; }
+  /// s(g): the share of eq. (14)'s damping at gap g.
+  double damping_share(double gap) const;
+  /// The barrier's stored energy -eps_N sum_i log(g_i / r_s) over the found nodes (r_s the
+  /// search radius; 0 for the penalty law: (k_p / 2) sum <-g_i>^2), at the last evaluate.
+  double contact_energy() const;
+
+  // dynamics::SecondOrderSystem
+  std::size_t dofs() const override { return pair_.dofs(); }
+  std::size_t block_size() const override { return 5; }
+  bool is_fixed(std::size_t dof) const override { return pair_.is_fixed(dof); }
+  std::unique_ptr<Snapshot> save() const override;
+  void restore(const Snapshot& s) override;
+  void update(const Vector& du) override { pair_.update(du, 1.0); }
+  bool predict(const Snapshot& start, double t_previous, const Vector& du_previous, double t,
+               const Vector& du) override;
+  void set_time(double t) override;
+  void transport(const Vector& du_step, const Vector& v, const Vector& a) override;
+  bool evaluate(bool with_tangent) override;
+  void internal_force(const Vector& f) const override;
+  void external_force(double t, const Vector& r) const override;
+  /// The shells' strain energy (the contact's: contact_energy()).
+  double strain_energy() const override { return energy_; }
+  std::string rejection() const override { return rejection_; }
+  double admissible_step(const Vector& delta) const override;
+  bool has_damping() const override;
+  bool constant_damping() const override { return false; }
+  void damping_force(const Vector& v, const Vector& d) override;
+  bool constant_mass() const override;
+  void apply(dynamics::Operator op, const Vector& x, const Vector& y) const override;
+  dynamics::SparseMatrix assemble(dynamics::Operator op) const override;
+  exec::View<double***> block_diagonal(dynamics::Operator op) const override;
+
+ private:
+  /// dF_i/dv of contact point p at the relative velocity v (see the file comment).
+  Eigen::Matrix3d dissipation_tangent(const ContactPoint& p, const Eigen::Vector3d& v) const;
+  void split(const Vector& x, const Vector& xo, const Vector& xi) const;
+  void join(const Vector& xo, const Vector& xi, const Vector& x) const;
+
+  TubePairSystem& pair_;
+  kernels::ShellDynamics& outer_;
+  kernels::ShellDynamics& inner_;
+  ContactDissipationOptions options_;
+  double energy_ = 0.0;
+  std::string rejection_;
+  Vector v_last_;  // the velocity of the last damping_force call
+  // Work vectors of the two tubes' sizes (split / join).
+  mutable Vector xo_, xi_, yo_, yi_;
+};
+
+}  // namespace ctrfe::contact
