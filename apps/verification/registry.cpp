@@ -75,6 +75,10 @@ const std::vector<CaseInfo>& cases() {
        "FCL broad phase candidate pairs vs brute force on robot C's meshes",
        {"mitc4", "mitc6"},
        contact_broad_phase},
+      {"contact_dynamics",
+       "contact in the dynamics: eq. (14) damping and friction, momentum in a collision, mu N",
+       {"mitc4"},
+       contact_dynamics},
       // Implicit time integration (core/dynamics): point-mass systems, the rows' element column
       // names the integrator.
       {"sdof_oscillator",

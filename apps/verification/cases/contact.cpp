@@ -4,7 +4,8 @@
 /// method: two nested tubes, one pre-curved, clamped at a common base, settling to the stiffness-
 /// weighted curvature without penetration (the problem of contact/tube_pair_setup.hpp, which the
 /// tests in tests/contact/test_tube_pair.cpp solve too); and the FCL broad phase's candidate pairs
-/// against the brute-force search on robot C's meshes.
+/// against the brute-force search on robot C's meshes; contact in the dynamics (eq. (14) damping
+/// and Coulomb friction at a prescribed velocity, a free collision, a dragged tube).
 
 #include <Eigen/Core>
 #include <algorithm>
@@ -18,6 +19,7 @@
 #include "apps/verification/mesh_label.hpp"
 #include "contact/broad_phase.hpp"
 #include "contact/contact_surface.hpp"
+#include "contact/tube_pair_dynamic_cases.hpp"
 #include "contact/tube_pair_setup.hpp"
 
 namespace ctrfe::verification {
@@ -167,6 +169,102 @@ std::vector<Row> contact_broad_phase(const CaseInput& in) {
           "FCL broad phase pairs == brute-force pairs: pairs in one list only / brute-force pairs",
           double(differ), double(std::max<std::size_t>(brute.size(), 1)), in.tolerances[i],
           source));
+    }
+  }
+  return rows;
+}
+
+/// Contact in the dynamics (contact/tube_pair_dynamic_cases.hpp, contact::TubePairDynamics) on
+/// the straight pair of 8 around (meshes: cells around). check = "dissipation", "collision" or
+/// "friction"; one tolerance per mesh, applied to every row of the check:
+/// - dissipation: the dissipative forces on the inner and on the outer tube at a prescribed
+///   relative velocity V against eq. (14) + Coulomb's law summed over the contact points (relative
+///   difference), and the damping tangent against central differences of the force;
+/// - collision: a free-free collision, undamped and damped (C_N = C_T = damping, default 1e-4):
+///   the total linear momentum's largest drift / |P0| (conserved: the contact forces are
+///   internal), the smallest gap's penetration / clearance (none), the damped run's relative
+///   velocity afterwards / v0 (inelastic) and its energy lost against the damping's work;
+/// - friction: an inner tube dragged against friction mu: the base pull R_z against mu N at the
+///   worst sliding step.
+std::vector<Row> contact_dynamics(const CaseInput& in) {
+  const std::string check = in.string("check", "dissipation");
+  if (check != "dissipation" && check != "collision" && check != "friction")
+    throw std::invalid_argument("check must be \"dissipation\", \"collision\" or \"friction\" (got \"" +
+                                check + "\")");
+  std::vector<Row> rows;
+  for (std::size_t i = 0; i < in.meshes.size(); ++i) {
+    const int around = in.meshes[i];
+    const double tol = in.tolerances[i];
+    const std::string mesh = std::to_string(around) + " around, straight pair";
+    if (check == "dissipation") {
+      contact::DissipationSpec spec;
+      spec.n_circ = around;
+      const contact::DissipationResult r = contact::check_dissipation(spec);
+      const std::string source = std::to_string(r.found) + " contact points (" +
+                                 std::to_string(r.damped) +
+                                 " damped): eq. (14) F = C_N v_N + C_T v_T + mu lambda v_T / |v_T|_eps";
+      rows.push_back(compare_to_zero(in.label, in.element, mesh,
+                                     "dissipative force on the inner tube - eq. (14) + Coulomb, / |F|",
+                                     (r.on_inner - r.expected).norm(), r.expected.norm(), tol,
+                                     source));
+      rows.push_back(compare_to_zero(in.label, in.element, mesh,
+                                     "dissipative force on the outer tube + eq. (14) + Coulomb, / |F|",
+                                     (r.on_outer + r.expected).norm(), r.expected.norm(), tol,
+                                     "the target faces get -F (weights sum to -1)"));
+      rows.push_back(compare_to_zero(in.label, in.element, mesh,
+                                     "damping tangent C x - central difference of d(v), / |C x|",
+                                     r.tangent_error, 1.0, tol,
+                                     "finite differences, h = 1e-6 |V|"));
+    } else if (check == "collision") {
+      contact::CollisionSpec spec;
+      spec.n_circ = around;
+      const contact::CollisionResult elastic = contact::free_collision(spec);
+      spec.damping = in.number("damping", 1e-4);
+      const contact::CollisionResult damped = contact::free_collision(spec);
+      for (const contact::CollisionResult* c : {&elastic, &damped}) {
+        if (!c->report.completed)
+          throw std::runtime_error("contact_dynamics collision: " + c->report.message);
+        const std::string run = c == &elastic ? "undamped" : "damped";
+        rows.push_back(compare_to_zero(in.label, in.element, mesh,
+                                       "linear momentum drift |P - P0| / |P0|, " + run,
+                                       c->max_momentum_error, 1.0, tol,
+                                       "conservation of momentum (internal contact forces)"));
+        rows.push_back(compare_to_zero(in.label, in.element, mesh,
+                                       "penetration max(0, -min g) / clearance, " + run,
+                                       std::max(0.0, -c->min_gap), spec.clearance, tol,
+                                       "the constraint function admits only g > 0"));
+      }
+      rows.push_back(compare_to_zero(in.label, in.element, mesh,
+                                     "relative velocity after the damped collision / v0",
+                                     damped.relative_velocity_end, spec.v0,
+                                     in.number("inelastic_tolerance", 0.05),
+                                     "inelastic: the tubes move together (undamped: " +
+                                         std::to_string(elastic.relative_velocity_end / spec.v0) +
+                                         " v0)"));
+      rows.push_back(compare(in.label, in.element, mesh,
+                             "energy lost in the damped collision [N mm]",
+                             damped.energy0 - damped.energy_end, damped.damping_work,
+                             in.number("energy_tolerance", 1e-2),
+                             "the damping's work (energy balance KE + U + barrier)"));
+    } else {
+      contact::DragSpec spec;
+      spec.n_circ = around;
+      spec.friction = in.number("friction", spec.friction);
+      const contact::DragResult r = contact::drag_against_friction(spec);
+      if (!r.report.completed || r.sliding.empty())
+        throw std::runtime_error("contact_dynamics friction: " + r.report.message);
+      const contact::DragSample* worst = &r.sliding.front();
+      for (const contact::DragSample& s : r.sliding)
+        if (std::abs(s.base_pull / s.normal_force - spec.friction) >
+            std::abs(worst->base_pull / worst->normal_force - spec.friction))
+          worst = &s;
+      char source[160];
+      std::snprintf(source, sizeof source,
+                    "Coulomb sliding resistance mu N (mu %.2f, N %.4f N at t = %.2f s, worst of "
+                    "%zu steps)",
+                    spec.friction, worst->normal_force, worst->time, r.sliding.size());
+      rows.push_back(compare(in.label, in.element, mesh, "base pull R_z while sliding [N]",
+                             worst->base_pull, spec.friction * worst->normal_force, tol, source));
     }
   }
   return rows;

@@ -4,7 +4,8 @@
 /// Verification cases of tube-tube contact (contact/, docs/contact.md, issue 5;
 /// cases/contact.cpp): two nested tubes, one pre-curved, settling to beam theory's
 /// stiffness-weighted curvature without penetration; and the FCL broad phase against the
-/// brute-force search on robot C's meshes. Each is documented at its definition.
+/// brute-force search on robot C's meshes; contact in the dynamics (damping, friction, a
+/// collision). Each is documented at its definition.
 
 #include <vector>
 
@@ -14,5 +15,6 @@ namespace ctrfe::verification {
 
 std::vector<Row> tube_pair_curvature(const CaseInput& in);
 std::vector<Row> contact_broad_phase(const CaseInput& in);
+std::vector<Row> contact_dynamics(const CaseInput& in);
 
 }  // namespace ctrfe::verification
