@@ -254,7 +254,7 @@ DragResult drag_against_friction(const DragSpec& spec) {
     p.si.internal_force(fi);
     for (int nd : base) s.base_pull += fi(5 * static_cast<std::size_t>(nd) + 2);
     for (const ContactPoint& c : p.pair.contacts()) {
-      if (!c.found || p.si.is_fixed(5 * static_cast<std::size_t>(c.node))) continue;
+      if (c.role != 0 || !c.found || p.si.is_fixed(5 * static_cast<std::size_t>(c.node))) continue;
       s.normal_force += c.lambda;
       const Vec3 vt = Vec3(0, 0, V) - c.normal.z() * V * c.normal;
       s.friction_z += spec.friction * c.lambda * vt.z() / std::hypot(vt.norm(), spec.friction_velocity);

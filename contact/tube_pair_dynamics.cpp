@@ -204,7 +204,8 @@ bool TubePairDynamics::evaluate(bool with_tangent) {
   for (const ContactPoint& p : pair_.contacts())
     if (p.found && !(p.gap > 0.0)) {
       std::ostringstream s;
-      s << "inner node " << p.node << " has the gap " << p.gap << " mm to outer face " << p.face
+      s << (p.role == 0 ? "inner" : "outer") << " node " << p.node << " has the gap " << p.gap
+        << " mm to " << (p.role == 0 ? "outer" : "inner") << " face " << p.face
         << " (the constraint function admits only g > 0)";
       rejection_ = s.str();
       return false;

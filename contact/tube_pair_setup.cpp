@@ -6,7 +6,9 @@
 
 #include <Eigen/Dense>
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <utility>
 
@@ -153,6 +155,7 @@ BentPairResult solve_bent_pair(const BentPairSpec& spec) {
 
   TubePairOptions options;
   options.eps_N = spec.eps_N;
+  options.symmetric = spec.symmetric;
   options.broad.search_radius = 0.1;
   TubePairSystem pair(so, mo, si, mi, options);
   pair.evaluate(false);
@@ -172,6 +175,7 @@ BentPairResult solve_bent_pair(const BentPairSpec& spec) {
   out.inner_wall = ti;
   out.outer_along = n_out;
   out.inner_along = n_in;
+  out.inner_nodes = static_cast<int>(mi.nodes());
   out.dofs = pair.dofs();
   out.report = solve_tube_pair_static(pair, load, {}, so_opt);
 
@@ -184,13 +188,20 @@ BentPairResult solve_bent_pair(const BentPairSpec& spec) {
   }
   out.kappa_measured = fitted_curvature(centroids);
   for (const ContactPoint& p : pair.contacts())
-    if (p.found && p.lambda > 1e-3 * out.report.contact.max_lambda) {
+    if (p.role == 0 && p.found && p.lambda > 1e-3 * out.report.contact.max_lambda) {
       ++out.carrying;
       const double s = mi.arc_length(static_cast<std::size_t>(p.node));
       if (s >= length / 4 && s <= 3 * length / 4) ++out.carrying_middle;
     }
+  out.swapped_min_gap = std::numeric_limits<double>::infinity();
   for (const ContactPoint& p : pair.contacts())
-    if (!p.found) {
+    if (p.role == 1 && p.found) {
+      ++out.swapped_found;
+      out.swapped_min_gap = std::min(out.swapped_min_gap, p.gap);
+      out.swapped_total_lambda += p.lambda;
+    }
+  for (const ContactPoint& p : pair.contacts())
+    if (p.role == 0 && !p.found) {
       if (mi.arc_length(static_cast<std::size_t>(p.node)) > 0.0)
         ++out.lost_off_base;
       else

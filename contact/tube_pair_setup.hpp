@@ -92,6 +92,7 @@ struct BentPairSpec {
   kernels::mitc4::Material material{50000.0, 0.3};
   double eps_N = 1e-5;  ///< lambda ~ 6 N at the tip -> g ~ 2e-6 mm
   int load_steps = 2;
+  bool symmetric = false;  ///< TubePairOptions::symmetric (two-pass contact)
 };
 
 struct BentPairResult {
@@ -101,9 +102,14 @@ struct BentPairResult {
   double inner_wall = 0.0;                  ///< [mm]
   int outer_along = 0, inner_along = 0;     ///< cells along
   std::size_t dofs = 0;                     ///< both shells
+  int inner_nodes = 0;
   int lost_off_base = 0, lost_on_base = 0;  ///< inner nodes without a contact point
   int carrying = 0;                         ///< found nodes with lambda > 1e-3 max lambda
   int carrying_middle = 0;                  ///< of which in the middle half (s in [L/4, 3L/4])
+  /// symmetric: the outer tube's bore nodes with a contact point on the inner tube's faces, their
+  /// smallest gap [mm] (+inf: none) and the sum of their multipliers [N].
+  int swapped_found = 0;
+  double swapped_min_gap = 0.0, swapped_total_lambda = 0.0;
   TubePairStaticReport report;
 };
 

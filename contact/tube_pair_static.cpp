@@ -67,7 +67,7 @@ class SaddleBlockPreconditioner final : public solvers::LinearOperator {
     for (const ContactPoint& p : system.contacts()) {
       if (!p.found) continue;
       const auto j =
-          static_cast<std::size_t>(system.saddle_index(static_cast<std::size_t>(p.node)));
+          static_cast<std::size_t>(system.saddle_index(static_cast<std::size_t>(p.index)));
       if (!system.saddle_coupled(p)) continue;  // row -dlambda_j: scale 1
       double s = p.cf.w_lambda / p.cf.w_g;
       if (kind == SaddlePreconditioner::schur_diagonal)

@@ -33,22 +33,22 @@ TubePairSystem::TubePairSystem(kernels::ShellSystem& outer, const mesh::ShellMes
   if (!(options_.eps_N > 0.0)) throw std::invalid_argument("TubePairSystem: eps_N must be > 0");
   if (options_.law == ContactLaw::penalty && !(options_.penalty_stiffness > 0.0))
     throw std::invalid_argument("TubePairSystem: penalty_stiffness must be > 0");
-  surfaces_ = std::make_unique<TubePairSurfaces>(outer_mesh, inner_mesh, false);
+  surfaces_ = std::make_unique<TubePairSurfaces>(outer_mesh, inner_mesh, options_.symmetric);
   xo_ = exec::View<double**>("pair::xo", outer.nodes(), 3);
   vo_ = exec::View<double**>("pair::vo", outer.nodes(), 3);
   xi_ = exec::View<double**>("pair::xi", inner.nodes(), 3);
   vi_ = exec::View<double**>("pair::vi", inner.nodes(), 3);
-  thickness_outer_.resize(outer.nodes());
-  thickness_inner_.resize(inner.nodes());
-  for (std::size_t n = 0; n < outer.nodes(); ++n) thickness_outer_[n] = outer_mesh.thickness(n);
-  for (std::size_t n = 0; n < inner.nodes(); ++n) thickness_inner_[n] = inner_mesh.thickness(n);
-  lambda_.assign(inner.nodes(), 0.0);
-  had_contact_.assign(inner.nodes(), 0);
-  contacts_.resize(inner.nodes());
-  saddle_index_.assign(inner.nodes(), -1);
+  const std::size_t points = inner.nodes() + (options_.symmetric ? outer.nodes() : 0);
+  lambda_.assign(points, 0.0);
+  had_contact_.assign(points, 0);
+  contacts_.resize(points);
+  saddle_index_.assign(points, -1);
   refresh_surfaces();
   broad_ =
       std::make_unique<BroadPhase>(surfaces_->inner_outside, surfaces_->outer_bore, options_.broad);
+  if (options_.symmetric)
+    broad_swapped_ = std::make_unique<BroadPhase>(surfaces_->outer_bore, surfaces_->inner_outside,
+                                                  options_.broad);
 }
 
 TubePairSystem::~TubePairSystem() = default;
@@ -90,55 +90,66 @@ double TubePairSystem::evaluate(bool with_tangent) {
 
 void TubePairSystem::update_contacts() {
   refresh_surfaces();
-  broad_->update();
-  const std::vector<NodeContact> nc = closest_faces(surfaces_->inner_outside, surfaces_->outer_bore,
-                                                    broad_->candidate_pairs(), options_.projection);
+  const std::size_t n_inner = inner_.nodes();
   for (std::size_t i = 0; i < contacts_.size(); ++i) {
     contacts_[i] = ContactPoint{};
-    contacts_[i].node = static_cast<int>(i);
+    contacts_[i].index = static_cast<int>(i);
+    contacts_[i].role = i < n_inner ? 0 : 1;
+    contacts_[i].node = static_cast<int>(i < n_inner ? i : i - n_inner);
   }
   const double eps = options_.eps_N;
   const std::size_t off = inner_offset();
-  for (const NodeContact& c : nc) {
-    if (!c.found()) continue;
-    const auto i = static_cast<std::size_t>(c.node);
-    ContactPoint& p = contacts_[i];
-    p.found = true;
-    p.face = c.face;
-    p.status = c.projection.status;
-    p.gap = c.projection.gap;
-    p.normal = c.projection.normal;
-    const GapGradient gg = gap_gradient(c.projection);
-    const Vec3& n = p.normal;
-    // Row entries: node b's 5 DOFs. b = 0: the contactor (inner node i, sigma = +1); b >= 1: face
-    // node (outer tube, sigma = -1).
-    p.count = 5 * gg.count;
-    for (int b = 0; b < gg.count; ++b) {
-      const double cb = gg.coeff[static_cast<std::size_t>(b)];
-      const kernels::ShellSystem& s = b == 0 ? inner_ : outer_;
-      const std::size_t node = b == 0 ? i
-                                      : static_cast<std::size_t>(surfaces_->outer_bore.face_node(
-                                            static_cast<std::size_t>(c.face), b - 1));
-      const double offset = b == 0 ? 0.5 * thickness_inner_[node] : -0.5 * thickness_outer_[node];
-      const std::size_t base = (b == 0 ? off : 0) + 5 * node;
-      const double entries[5] = {cb * n.x(), cb * n.y(), cb * n.z(),
-                                 -cb * offset * n.dot(s.frame_v2(node)),
-                                 cb * offset * n.dot(s.frame_v1(node))};
-      for (std::size_t d = 0; d < 5; ++d) {
-        const std::size_t k = 5 * static_cast<std::size_t>(b) + d;
-        p.dof[k] = base + d;
-        p.grad[k] = s.is_fixed(5 * node + d) ? 0.0 : entries[d];
+  for (int role = 0; role < (options_.symmetric ? 2 : 1); ++role) {
+    // Role 0: inner nodes (DOFs from off) against bore faces (DOFs from 0); role 1 the reverse.
+    BroadPhase& broad = role == 0 ? *broad_ : *broad_swapped_;
+    const ContactSurface& contactor = role == 0 ? surfaces_->inner_outside : surfaces_->outer_bore;
+    const ContactSurface& target = role == 0 ? surfaces_->outer_bore : surfaces_->inner_outside;
+    const kernels::ShellSystem& contactor_shell = role == 0 ? inner_ : outer_;
+    const kernels::ShellSystem& target_shell = role == 0 ? outer_ : inner_;
+    const std::size_t contactor_base = role == 0 ? off : 0, target_base = role == 0 ? 0 : off;
+    broad.update();
+    const std::vector<NodeContact> nc =
+        closest_faces(contactor, target, broad.candidate_pairs(), options_.projection);
+    for (const NodeContact& c : nc) {
+      if (!c.found()) continue;
+      const std::size_t i = (role == 0 ? 0 : n_inner) + static_cast<std::size_t>(c.node);
+      ContactPoint& p = contacts_[i];
+      p.found = true;
+      p.face = c.face;
+      p.status = c.projection.status;
+      p.gap = c.projection.gap;
+      p.normal = c.projection.normal;
+      const GapGradient gg = gap_gradient(c.projection);
+      const Vec3& n = p.normal;
+      // Row entries: node b's 5 DOFs. b = 0: the contactor node; b >= 1: the face's nodes.
+      p.count = 5 * gg.count;
+      for (int b = 0; b < gg.count; ++b) {
+        const double cb = gg.coeff[static_cast<std::size_t>(b)];
+        const kernels::ShellSystem& s = b == 0 ? contactor_shell : target_shell;
+        const std::size_t node =
+            b == 0 ? static_cast<std::size_t>(c.node)
+                   : static_cast<std::size_t>(target.face_node(static_cast<std::size_t>(c.face), b - 1));
+        const double offset = (b == 0 ? contactor : target).offset(node);  // sigma t / 2
+        const std::size_t base = (b == 0 ? contactor_base : target_base) + 5 * node;
+        const double entries[5] = {cb * n.x(), cb * n.y(), cb * n.z(),
+                                   -cb * offset * n.dot(s.frame_v2(node)),
+                                   cb * offset * n.dot(s.frame_v1(node))};
+        for (std::size_t d = 0; d < 5; ++d) {
+          const std::size_t k = 5 * static_cast<std::size_t>(b) + d;
+          p.dof[k] = base + d;
+          p.grad[k] = s.is_fixed(5 * node + d) ? 0.0 : entries[d];
+        }
+        const auto bb = static_cast<std::size_t>(b);
+        p.weight[bb] = cb;
+        p.arm_alpha[bb] = -cb * offset * s.frame_v2(node);
+        p.arm_beta[bb] = cb * offset * s.frame_v1(node);
       }
-      const auto bb = static_cast<std::size_t>(b);
-      p.weight[bb] = cb;
-      p.arm_alpha[bb] = -cb * offset * s.frame_v2(node);
-      p.arm_beta[bb] = cb * offset * s.frame_v1(node);
-    }
-    const MultiplierSolve m = local_multiplier(p.gap);
-    if (!had_contact_[i]) {
-      lambda_[i] = m.valid ? m.lambda : std::sqrt(eps);
-    } else if (options_.multipliers == MultiplierUpdate::local && m.valid) {
-      lambda_[i] = m.lambda;
+      const MultiplierSolve m = local_multiplier(p.gap);
+      if (!had_contact_[i]) {
+        lambda_[i] = m.valid ? m.lambda : std::sqrt(eps);
+      } else if (options_.multipliers == MultiplierUpdate::local && m.valid) {
+        lambda_[i] = m.lambda;
+      }
     }
   }
   for (std::size_t i = 0; i < contacts_.size(); ++i) {
@@ -377,7 +388,7 @@ Eigen::SparseMatrix<double> TubePairSystem::assemble_saddle() const {
   const auto n = static_cast<int>(dofs());
   for (const ContactPoint& p : contacts_) {
     if (!p.found) continue;
-    const int j = n + static_cast<int>(saddle_index_[static_cast<std::size_t>(p.node)]);
+    const int j = n + static_cast<int>(saddle_index_[static_cast<std::size_t>(p.index)]);
     if (!saddle_coupled(p)) {
       t.emplace_back(j, j, -1.0);
       continue;
@@ -402,7 +413,7 @@ void TubePairSystem::saddle_rhs(const Vector& r, const Vector& b) const {
   for (std::size_t k = 0; k < n; ++k) b(k) = -r(k);
   for (const ContactPoint& p : contacts_) {
     if (!p.found) continue;
-    const auto j = n + static_cast<std::size_t>(saddle_index_[static_cast<std::size_t>(p.node)]);
+    const auto j = n + static_cast<std::size_t>(saddle_index_[static_cast<std::size_t>(p.index)]);
     if (saddle_coupled(p)) {
       b(j) = p.cf.w / p.cf.w_g;
       continue;
@@ -421,8 +432,8 @@ void TubePairSystem::update_saddle(const Vector& x, double step) {
   const std::size_t n = dofs();
   for (const ContactPoint& p : contacts_) {
     if (!p.found) continue;
-    const auto j = n + static_cast<std::size_t>(saddle_index_[static_cast<std::size_t>(p.node)]);
-    lambda_[static_cast<std::size_t>(p.node)] = std::max(0.0, p.lambda + step * x(j));
+    const auto j = n + static_cast<std::size_t>(saddle_index_[static_cast<std::size_t>(p.index)]);
+    lambda_[static_cast<std::size_t>(p.index)] = std::max(0.0, p.lambda + step * x(j));
   }
   Vector uo("pair::duo", outer_.dofs()), ui("pair::dui", inner_.dofs());
   for (std::size_t k = 0; k < uo.size(); ++k) uo(k) = step * x(k);
@@ -469,7 +480,7 @@ void TubePairSystem::update(const Vector& du, double step) {
     if (!p.found) continue;
     const double dlambda =
         p.cf.predicted_multiplier(p.lambda, predicted_gap_change(p, du)) - p.lambda;
-    lambda_[static_cast<std::size_t>(p.node)] = std::max(0.0, p.lambda + step * dlambda);
+    lambda_[static_cast<std::size_t>(p.index)] = std::max(0.0, p.lambda + step * dlambda);
   }
   Vector uo("pair::duo", outer_.dofs()), ui("pair::dui", inner_.dofs());
   for (std::size_t k = 0; k < uo.size(); ++k) uo(k) = step * du(k);

@@ -7,8 +7,9 @@
 /// DOFs. The two systems' DOFs concatenated, outer first: global DOF = 5 a + d for outer node a,
 /// inner_offset() + 5 b + d for inner node b (d = u_x, u_y, u_z, alpha, beta).
 ///
-/// Contact (one role: the inner tube's outside surface, offset +t/2 along the director, is the
-/// contactor; the outer tube's bore, offset -t/2, the target). Per contactor node i with a contact
+/// Contact (role 0: the inner tube's outside surface, offset +t/2 along the director, is the
+/// contactor; the outer tube's bore, offset -t/2, the target; with TubePairOptions::symmetric also
+/// role 1, the bore's nodes against the inner tube's outside faces). Per contactor node i with a contact
 /// point (NodeContact::found(): inside a face or on an interior edge/corner) the gap g_i and its
 /// gradient G_i = dg_i/du, a row over the DOFs of the contactor node and of the face's nodes,
 /// *including the rotation DOFs*: with y = x + sigma (t/2) V and dV = -V2 d alpha + V1 d beta
@@ -96,12 +97,20 @@ struct TubePairOptions {
   ProjectionOptions projection;
   ContactLaw law = ContactLaw::constraint_function;
   double penalty_stiffness = 1e4;  ///< k_p [N/mm] (law = penalty), > 0
+  /// Also the swapped role: the outer tube's bore nodes against the inner tube's outside faces
+  /// (a second broad phase and a second set of contact points after the first), so that
+  /// neither surface's nodes pass through the other's faces (two-pass node-to-surface).
+  bool symmetric = false;
 };
 
 /// One contactor node's contact state (valid after evaluate / update_contacts).
 struct ContactPoint {
-  int node = -1;  ///< inner-tube node
-  int face = -1;  ///< outer-tube bore face (-1: none)
+  int index = -1;  ///< position in TubePairSystem::contacts()
+  /// 0: an inner-tube node against the outer tube's bore faces; 1 (TubePairOptions::symmetric):
+  /// an outer-tube bore node against the inner tube's outside faces.
+  int role = 0;
+  int node = -1;  ///< the contactor node, in its tube (inner for role 0, outer for role 1)
+  int face = -1;  ///< the target face, in the other tube (-1: none)
   bool found = false;
   ProjectionStatus status = ProjectionStatus::not_converged;
   double gap = 0.0;     ///< g [mm], > 0 open
@@ -202,7 +211,7 @@ class TubePairSystem {
 
   /// The saddle-point form (docs/contact.md, "Solvers: condensed, saddle point, penalty"). Unknowns
   /// x = (du, dlambda): du over dofs(), then one multiplier increment per found contact point,
-  /// numbered in inner-node order (saddle_index). The Newton system
+  /// numbered in contact-point order (saddle_index). The Newton system
   ///   K du - G^T dlambda = -r,   w_g,i G_i du + w_lambda,i dlambda_i = -w_i,
   /// K the shells' masked tangent without the contact term, with each constraint row multiplied
   /// by -1 / w_g,i, is the symmetric indefinite
@@ -213,9 +222,9 @@ class TubePairSystem {
   /// w_i / w_lambda,i with its G^T column moved to the right-hand side (so the matrix stays
   /// symmetric). Eliminating dlambda from it gives the condensed system exactly.
   std::size_t multipliers() const { return multipliers_; }
-  /// Row/column of contact point `node`'s multiplier in the saddle system (dofs() + index), -1 if
-  /// the node has no contact point (after update_contacts).
-  long saddle_index(std::size_t node) const { return saddle_index_[node]; }
+  /// Row/column of the multiplier of contact point `index` (ContactPoint::index) in the saddle
+  /// system (dofs() + this), -1 if it has no contact (after update_contacts).
+  long saddle_index(std::size_t index) const { return saddle_index_[index]; }
   /// Whether contact point `node`'s multiplier is coupled (w_g > 1e-12 w_lambda; see above).
   bool saddle_coupled(const ContactPoint& p) const;
   /// The shells' masked tangent alone (block diagonal of the two K, no contact term).
@@ -249,7 +258,8 @@ class TubePairSystem {
   State save() const;
   void restore(const State& s);
 
-  /// Per inner-tube node (index = node), valid after update_contacts.
+  /// One per contactor node, valid after update_contacts: the inner tube's nodes (index = node),
+  /// then, if symmetric, the outer tube's (index = inner nodes + node).
   const std::vector<ContactPoint>& contacts() const { return contacts_; }
   /// Summary; "active" counts found nodes with lambda > active_threshold [N].
   ContactSummary summary(double active_threshold) const;
@@ -269,13 +279,13 @@ class TubePairSystem {
   kernels::ShellSystem& inner_;
   TubePairOptions options_;
   std::unique_ptr<TubePairSurfaces> surfaces_;
-  std::unique_ptr<BroadPhase> broad_;
+  std::unique_ptr<BroadPhase> broad_;          // inner nodes against bore faces
+  std::unique_ptr<BroadPhase> broad_swapped_;  // symmetric: bore nodes against inner faces
   exec::View<double**> xo_, vo_, xi_, vi_;  // (node, xyz) shells' current state, for the surfaces
-  std::vector<double> thickness_outer_, thickness_inner_;
-  std::vector<double> lambda_;     // per inner node
-  std::vector<char> had_contact_;  // per inner node: found at the last update_contacts
+  std::vector<double> lambda_;     // per contact point (index)
+  std::vector<char> had_contact_;  // per contact point: found at the last update_contacts
   std::vector<ContactPoint> contacts_;
-  std::vector<long> saddle_index_;  // per inner node: multiplier index in the saddle system, or -1
+  std::vector<long> saddle_index_;  // per contact point: multiplier index in the saddle system, or -1
   std::size_t multipliers_ = 0;
   mutable std::vector<Eigen::Triplet<double>> triplets_;  // assemble_saddle()'s workspace
   mutable detail::ContactAssembly work_;  // assemble() / contact_tangent()'s workspace

@@ -9,6 +9,7 @@
 
 #include <Eigen/Dense>
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -67,15 +68,10 @@ void perturb(TubePairSystem& pair, std::size_t j, double h) {
   pair.update(du);
 }
 
-TEST(TubePair, GapGradientMatchesFiniteDifferencesIncludingRotations) {
-  SmallPair P;
-  TubePairSystem pair(P.so, P.mo, P.si, P.mi, P.options);
-  pair.update_contacts();
-  const ContactSummary s0 = pair.summary(0.0);
-  ASSERT_EQ(s0.found, static_cast<int>(P.mi.nodes()));  // every inner node inside the bore
-  EXPECT_GT(s0.min_gap, 0.015);
+/// Central differences of every contact point's gap against its gradient row, over all DOFs;
+/// the relative 2-norm error. The faces must not change under the perturbation.
+double gap_gradient_error(TubePairSystem& pair) {
   const std::vector<ContactPoint> c0 = pair.contacts();
-  for (const ContactPoint& p : c0) EXPECT_EQ(p.status, ProjectionStatus::inside);
   const double h = 1e-6;
   double err = 0.0, ref = 0.0;
   for (std::size_t j = 0; j < pair.dofs(); ++j) {
@@ -89,8 +85,9 @@ TEST(TubePair, GapGradientMatchesFiniteDifferencesIncludingRotations) {
     const std::vector<ContactPoint> cm = pair.contacts();
     pair.restore(st);
     for (std::size_t i = 0; i < c0.size(); ++i) {
-      ASSERT_EQ(cp[i].face, c0[i].face);
-      ASSERT_EQ(cm[i].face, c0[i].face);
+      EXPECT_EQ(cp[i].face, c0[i].face);
+      EXPECT_EQ(cm[i].face, c0[i].face);
+      if (!c0[i].found) continue;
       const double fd = (cp[i].gap - cm[i].gap) / (2 * h);
       double an = 0.0;
       for (int k = 0; k < c0[i].count; ++k)
@@ -100,8 +97,43 @@ TEST(TubePair, GapGradientMatchesFiniteDifferencesIncludingRotations) {
       ref += an * an;
     }
   }
+  return std::sqrt(err / ref);
+}
+
+TEST(TubePair, GapGradientMatchesFiniteDifferencesIncludingRotations) {
+  SmallPair P;
+  TubePairSystem pair(P.so, P.mo, P.si, P.mi, P.options);
+  pair.update_contacts();
+  const ContactSummary s0 = pair.summary(0.0);
+  ASSERT_EQ(s0.found, static_cast<int>(P.mi.nodes()));  // every inner node inside the bore
+  EXPECT_GT(s0.min_gap, 0.015);
+  for (const ContactPoint& p : pair.contacts()) EXPECT_EQ(p.status, ProjectionStatus::inside);
   // Truncation (h^2 g''' ~ 1e-12) and round-off (1e-16 / h = 1e-10) against |G| ~ 1.
-  EXPECT_LT(std::sqrt(err / ref), 1e-6);
+  EXPECT_LT(gap_gradient_error(pair), 1e-6);
+}
+
+// The symmetric option's second pass (the bore's nodes against the inner tube's outside faces):
+// its gap rows, whose contactor is the bore (offset -t/2 along the outer tube's director) and
+// whose face nodes are the inner tube's (+t/2), against central differences as above; the first
+// pass unchanged.
+TEST(TubePair, SymmetricPassGapGradientMatchesFiniteDifferences) {
+  SmallPair P;
+  P.options.symmetric = true;
+  TubePairSystem pair(P.so, P.mo, P.si, P.mi, P.options);
+  pair.update_contacts();
+  int first = 0, second = 0;
+  double min_second = 1.0;
+  for (const ContactPoint& p : pair.contacts()) {
+    if (!p.found) continue;
+    (p.role == 0 ? first : second) += 1;
+    if (p.role == 1) min_second = std::min(min_second, p.gap);
+  }
+  std::printf("  first pass %d contact points, second %d (smallest gap %.4f mm)\n", first, second,
+              min_second);
+  EXPECT_EQ(first, static_cast<int>(P.mi.nodes()));
+  EXPECT_GT(second, 0);
+  EXPECT_GT(min_second, 0.0);
+  EXPECT_LT(gap_gradient_error(pair), 1e-6);
 }
 
 TEST(TubePair, ContactTangentMatchesFiniteDifferencesOfTheContactResidual) {
@@ -164,7 +196,7 @@ TEST(TubePair, ContactTangentMatchesFiniteDifferencesOfTheContactResidual) {
 // Verification: a straight and a pre-curved tube, nested, clamped at the common base
 // (contact/tube_pair_setup.hpp builds and solves the pair; the suite's contact cases use it too).
 
-void check_bent_pair(bool outer_curved) {
+BentPairResult check_bent_pair(bool outer_curved, bool symmetric = false) {
   const double length = 40.0, bend_radius = 150.0, clearance = 0.005, wall = 0.2;
   const auto t0 = std::chrono::steady_clock::now();
   BentPairSpec spec;
@@ -173,6 +205,7 @@ void check_bent_pair(bool outer_curved) {
   spec.bend_radius = bend_radius;
   spec.clearance = clearance;
   spec.material = kNitinol;
+  spec.symmetric = symmetric;
   const BentPairResult r = solve_bent_pair(spec);
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -188,7 +221,8 @@ void check_bent_pair(bool outer_curved) {
       "%.3e N, max |w| %.1e; %.1f s\n",
       rep.contact.found, rep.contact.contactor_nodes, rep.contact.active, rep.contact.min_gap,
       rep.contact.max_lambda, rep.contact.max_constraint, seconds);
-  ASSERT_TRUE(rep.converged) << rep.message;
+  EXPECT_TRUE(rep.converged) << rep.message;
+  if (!rep.converged) return r;
   EXPECT_NEAR(r.kappa_measured / r.kappa_beam, 1.0, 0.03);
   EXPECT_GT(rep.contact.min_gap, -1e-3 * wall);
   // Every inner node off the clamped base ring has a contact point and a multiplier. (Base-ring
@@ -199,7 +233,8 @@ void check_bent_pair(bool outer_curved) {
       "carry lambda > 1e-3 max lambda, %d of them in the middle half\n",
       r.lost_off_base, r.lost_on_base, r.carrying, r.carrying_middle);
   EXPECT_EQ(r.lost_off_base, 0);
-  EXPECT_EQ(rep.contact.found + r.lost_on_base, rep.contact.contactor_nodes);
+  EXPECT_EQ(rep.contact.found - r.swapped_found + r.lost_on_base, r.inner_nodes);
+  return r;
 }
 
 TEST(TubePair, StraightInnerInPrecurvedOuterTakesTheStiffnessWeightedCurvature) {
@@ -208,6 +243,25 @@ TEST(TubePair, StraightInnerInPrecurvedOuterTakesTheStiffnessWeightedCurvature) 
 
 TEST(TubePair, PrecurvedInnerInStraightOuterTakesTheStiffnessWeightedCurvature) {
   check_bent_pair(false);
+}
+
+// The symmetric (two-pass) option: the outer tube's bore nodes against the inner tube's outside
+// faces as well. On this mesh the bore's nodes sit at the facets' corners, facing the middle of
+// the inner tube's faces 0.047 mm away (the two polygons' radii): they are found (within the
+// 0.1 mm search radius) but carry only the barrier's far field, eps_N / g ~ 2e-4 N each, so the
+// state is the one-pass state to within that: the curvature asserted within 0.1 % of the one-pass
+// run's (and 3 % of beam theory, as above), no penetration in either pass.
+TEST(TubePair, SymmetricContactKeepsTheStiffnessWeightedCurvature) {
+  const BentPairResult one = check_bent_pair(true);
+  const BentPairResult two = check_bent_pair(true, true);
+  ASSERT_TRUE(two.report.converged);
+  std::printf("  symmetric: %d bore nodes with a contact point, min gap %.3e mm, sum lambda %.4e N; "
+              "kappa %.7f vs one-pass %.7f (rel %+.2e)\n",
+              two.swapped_found, two.swapped_min_gap, two.swapped_total_lambda, two.kappa_measured,
+              one.kappa_measured, two.kappa_measured / one.kappa_measured - 1.0);
+  EXPECT_GT(two.swapped_found, 0);
+  EXPECT_GT(two.swapped_min_gap, 0.0);
+  EXPECT_NEAR(two.kappa_measured / one.kappa_measured, 1.0, 1e-3);
 }
 
 }  // namespace

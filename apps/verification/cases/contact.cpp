@@ -38,7 +38,8 @@ std::string thousands(std::size_t n) {
 /// outside `clearance` (default 0.005 mm) below the faceted bore's flats; inner length 40 mm, outer
 /// 42.5; MITC4, E 50,000, nu 0.3; frictionless contact by the constraint function method with the
 /// local multipliers, eps_N (default 1e-5 N mm); the curved tube released from the straight state
-/// in load_steps (default 2) steps). curved = "outer" or "inner" picks the pre-curved tube.
+/// in load_steps (default 2) steps). curved = "outer" or "inner" picks the pre-curved tube;
+/// symmetric = 1 adds the swapped pass (the bore's nodes against the inner tube's faces).
 /// meshes: cells around (16: the set-up's clearance and ring placement are made for it). Rows:
 /// - the inner tube's curvature over its middle half (Kasa circle through the ring centroids)
 ///   against beam theory's (EI_o k_o + EI_i k_i) / (EI_o + EI_i), I of the annulus; the tolerance
@@ -58,6 +59,7 @@ std::vector<Row> tube_pair_curvature(const CaseInput& in) {
   spec.clearance = in.number("clearance", spec.clearance);
   spec.eps_N = in.number("eps_N", spec.eps_N);
   spec.load_steps = int(in.number("load_steps", spec.load_steps));
+  spec.symmetric = in.number("symmetric", 0.0) != 0.0;
   const double penetration_tolerance = in.number("penetration_tolerance", 1e-3);
   std::vector<Row> rows;
   for (std::size_t i = 0; i < in.meshes.size(); ++i) {
