@@ -181,8 +181,9 @@ CollisionResult free_collision(const CollisionSpec& spec) {
   const std::size_t n = p.system.dofs();
   dynamics::DynamicOptions o;
   o.dt = spec.dt;
+  // The residual stalls near 1e-9 of the scale (positions' rounding against the membrane
+  // stiffness): a tolerance above it, and the stall test as a guard.
   o.newton.tolerance = 1e-8;
-  // The residual's floor (~1e-9 of the scale: positions' rounding against the membrane stiffness).
   o.newton.floor_tolerance = 1e-6;
   o.newton.max_iterations = 30;
   dynamics::TimeIntegrator ti(p.system, dynamics::make_scheme("bathe"), o);

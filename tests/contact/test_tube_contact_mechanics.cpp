@@ -104,7 +104,8 @@ double barrier_potential(const TubePairSystem& pair) {
 //    N mm, 1e-4 U). The strain energy itself does not stay constant in this finite set-up: the
 //    contact point moves away from the outer tube's clamp by d, and the outer cantilever's energy
 //    grows like a^3 (3 d / a ~ 13 % for the outer at d = 0.5): Delta U / U is printed (6.6 %).
-// The mu N friction case is left: the contact code has no tangential force.
+// The mu N friction case is tests/contact/test_tube_pair_dynamics.cpp's (friction acts on the
+// relative velocity: it needs the dynamics).
 TEST(TubeContactMechanics, FrictionlessAxialSlidingHasNoAxialResistance) {
   const auto t0 = std::chrono::steady_clock::now();
   constexpr double kClearance = 0.005, kForce = 2.0, kSlide = 0.5;

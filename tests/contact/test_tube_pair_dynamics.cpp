@@ -18,7 +18,7 @@ namespace ctrfe::contact {
 namespace {
 
 // 1. Eq. (14) and the friction law at a prescribed relative velocity. The inner tube pressed
-// against the bore (F = 2 N: 20-odd nodes with a contact point, gaps from 1e-5 to the clearance),
+// against the bore (F = 2 N: 72 nodes with a contact point, gaps from 1e-5 to the clearance),
 // at rest; its rate vector set to a rigid translation V (every inner node, its rotation rates 0),
 // the outer tube's to 0, so that every contact point's relative velocity is V. Then on the inner
 // tube the dissipative forces total, written here from the paper's eq. (14) and Coulomb's law

@@ -72,8 +72,8 @@ struct CoulombClosedForm {
 
 // From v0 the block decelerates at about mu g and stops near x_stop = v0^2 / (2 mu g) at t_stop =
 // v0 / (mu g); the regularised law then creeps to rest (v' = -(mu g / eps) v for v << eps).
-// eps = 0.02: the stick's viscosity mu m g / eps against the inertia 2 m / h of a step is 1.9
-// here; with eps << mu g h / 2 Newton on the near-sign function cycles between its two branches
+// eps = 0.02: the stick's viscosity mu m g / eps against the inertia 2 m / h of a trapezoidal
+// step is 0.375 here; with eps << mu g h / 2 Newton on the near-sign function cycles between its two branches
 // at the stop (measured with eps = 1e-6: residuals 1.08, 1.99, 1.08, ...), a limit of the
 // regularised law that the friction option documents. Against the closed form above:
 // - at 0.6 t_stop (v ~ 0.4 v0) x and v to 1e-6 of x_stop and v0: the schemes' global error
