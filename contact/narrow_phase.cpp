@@ -8,6 +8,22 @@
 
 namespace ctrfe::contact {
 
+const char* to_string(ProjectionStatus s) {
+  switch (s) {
+    case ProjectionStatus::inside:
+      return "inside";
+    case ProjectionStatus::boundary:
+      return "boundary";
+    case ProjectionStatus::outside:
+      return "outside";
+    case ProjectionStatus::not_converged:
+      return "not_converged";
+    case ProjectionStatus::degenerate:
+      return "degenerate";
+  }
+  return "unknown";
+}
+
 namespace {
 
 // x(xi), its tangents x_{,alpha} and second derivatives x_{,alpha beta} at one point.

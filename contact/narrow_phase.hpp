@@ -50,6 +50,9 @@ enum class ProjectionStatus {
   degenerate      ///< the face has no tangent plane (zero or parallel tangents) where evaluated
 };
 
+/// "inside", "boundary", "outside", "not_converged", "degenerate".
+const char* to_string(ProjectionStatus s);
+
 struct ProjectionOptions {
   double tolerance = 1e-13;  ///< stop when max |dxi| <= tolerance (xi is O(1))
   int max_iterations = 30;

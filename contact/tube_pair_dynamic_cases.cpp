@@ -232,6 +232,11 @@ DragResult drag_against_friction(const DragSpec& spec) {
     for (int n : tip) r(5 * static_cast<std::size_t>(n)) = F / double(tip.size());
   });
   const std::vector<int> base = p.mi.node_sets.at("base");
+  DragResult r;
+  r.tip_ring = tip;
+  r.tip_start = p.si.position(static_cast<std::size_t>(tip.front())).z();
+  for (std::size_t n = 0; n < p.so.nodes(); ++n)
+    r.bore_end = std::max(r.bore_end, p.so.position(n).z());
   const double V = spec.speed, t0 = spec.t_start, pi = std::numbers::pi;
   p.dyn_i.prescribe(base, [=](double t) {
     kernels::RigidMotion m;
@@ -246,7 +251,6 @@ DragResult drag_against_friction(const DragSpec& spec) {
   o.newton.max_iterations = 40;
   dynamics::TimeIntegrator ti(p.system, dynamics::make_scheme("bathe"), o);
   Vector fi("fi", p.si.dofs());
-  DragResult r;
   ti.on_step = [&](const dynamics::StepRecord& rec) {
     if (rec.time < t0 + 1e-12) return;
     DragSample s;
@@ -261,6 +265,13 @@ DragResult drag_against_friction(const DragSpec& spec) {
       s.friction_z += spec.friction * c.lambda * vt.z() / std::hypot(vt.norm(), spec.friction_velocity);
     }
     s.min_gap = p.pair.summary(0.0).min_gap;
+    const ContactChanges& ch = p.system.last_changes();
+    s.lost = ch.lost;
+    s.max_lost_lambda = ch.max_lost_lambda;
+    s.lost_node = ch.max_lost_index >= 0
+                      ? p.pair.contacts()[static_cast<std::size_t>(ch.max_lost_index)].node
+                      : -1;
+    s.unprojected = ch.unprojected;
     r.sliding.push_back(s);
   };
   ti.initialize(0.0);

@@ -82,9 +82,16 @@ struct DragSample {
   double friction_z = 0.0;    ///< sum mu lambda v_T,z / sqrt(|v_T|^2 + eps_T^2), v = V z [N]
   double min_gap = 0.0;
   int newton = 0;
+  /// The step's contact changes (TubePairDynamics::last_changes): lost contact points, the
+  /// largest multiplier among them [N] and its inner node (-1: none), unprojected nodes.
+  int lost = 0, lost_node = -1, unprojected = 0;
+  double max_lost_lambda = 0.0;
 };
 struct DragResult {
   std::vector<DragSample> sliding;  ///< the accepted steps after t_start
+  std::vector<int> tip_ring;        ///< the inner tube's distal ring (nodes)
+  double bore_end = 0.0;            ///< z of the outer tube's distal end [mm]
+  double tip_start = 0.0;           ///< z of the inner tube's distal ring at rest [mm]
   double min_gap_end = 0.0;
   dynamics::DynamicReport report;
 };

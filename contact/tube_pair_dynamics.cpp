@@ -182,7 +182,39 @@ void TubePairDynamics::set_time(double t) {
   inner_.set_time(t);
 }
 
+void TubePairDynamics::accept_contacts() {
+  const std::vector<ContactPoint>& cp = pair_.contacts();
+  const bool first = accepted_found_.empty();
+  ContactChanges ch;
+  ch.time = outer_.time();
+  if (!first) {
+    for (const ContactPoint& p : cp) {
+      const auto i = static_cast<std::size_t>(p.index);
+      if (p.found && !accepted_found_[i]) ++ch.gained;
+      if (!p.found && accepted_found_[i]) {
+        ++ch.lost;
+        if (ch.max_lost_index < 0 || accepted_lambda_[i] > ch.max_lost_lambda) {
+          ch.max_lost_lambda = accepted_lambda_[i];
+          ch.max_lost_index = p.index;
+        }
+      }
+    }
+    const ContactSummary s = pair_.summary(0.0);
+    ch.unprojected = s.unprojected;
+    ch.first_unprojected = s.first_unprojected;
+    last_changes_ = ch;
+    if (ch.lost > 0 || ch.unprojected > 0) events_.push_back(ch);
+  }
+  accepted_found_.resize(cp.size());
+  accepted_lambda_.resize(cp.size());
+  for (const ContactPoint& p : cp) {
+    accepted_found_[static_cast<std::size_t>(p.index)] = p.found ? 1 : 0;
+    accepted_lambda_[static_cast<std::size_t>(p.index)] = p.lambda;
+  }
+}
+
 void TubePairDynamics::transport(const Vector& du_step, const Vector& v, const Vector& a) {
+  accept_contacts();
   Vector vo("pair_dynamics::vo", xo_.size()), vi("pair_dynamics::vi", xi_.size());
   split(du_step, xo_, xi_);
   split(v, vo, vi);
@@ -195,6 +227,7 @@ void TubePairDynamics::transport(const Vector& du_step, const Vector& v, const V
 
 bool TubePairDynamics::evaluate(bool with_tangent) {
   energy_ = pair_.evaluate(with_tangent);
+  if (accepted_found_.empty()) accept_contacts();  // the initial state (TimeIntegrator::initialize)
   rejection_.clear();
   if (!std::isfinite(energy_)) {
     rejection_ = "the shells' strain energy is not finite";

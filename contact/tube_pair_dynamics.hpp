@@ -48,6 +48,23 @@
 
 namespace ctrfe::contact {
 
+/// What changed in the contact over one accepted step (TubePairDynamics::transport, which the
+/// integrator calls once per accepted step): the record of the bad states a run must not pass in
+/// silence.
+struct ContactChanges {
+  double time = 0.0;  ///< the step's end
+  int gained = 0;     ///< contact points found now, not at the previous accepted state
+  int lost = 0;       ///< found then, not now (the node moved out of reach, or off every face)
+  /// Of the lost: the largest multiplier it carried at the previous accepted state [N], and its
+  /// contact-point index (-1: none lost).
+  double max_lost_lambda = 0.0;
+  int max_lost_index = -1;
+  /// Contactor nodes with candidate faces but no contact point now (projecting outside every
+  /// face: off the target's free edge, or onto degenerate faces), and the first of them.
+  int unprojected = 0;
+  int first_unprojected = -1;
+};
+
 struct ContactDissipationOptions {
   double damping_normal = 0.0;      ///< C_N [N s/mm], >= 0
   double damping_tangential = 0.0;  ///< C_T [N s/mm], >= 0
@@ -74,6 +91,10 @@ class TubePairDynamics final : public dynamics::SecondOrderSystem {
   const ContactDissipationOptions& options() const { return options_; }
   /// s(g): the share of eq. (14)'s damping at gap g.
   double damping_share(double gap) const;
+  /// The last accepted step's contact changes (empty record before the first step).
+  const ContactChanges& last_changes() const { return last_changes_; }
+  /// Every accepted step's record that lost a contact point or has unprojected nodes, in order.
+  const std::vector<ContactChanges>& contact_events() const { return events_; }
   /// The barrier's stored energy -eps_N sum_i log(g_i / r_s) over the found nodes (r_s the
   /// search radius; 0 for the penalty law: (k_p / 2) sum <-g_i>^2), at the last evaluate.
   double contact_energy() const;
@@ -116,6 +137,12 @@ class TubePairDynamics final : public dynamics::SecondOrderSystem {
   ContactDissipationOptions options_;
   double energy_ = 0.0;
   std::string rejection_;
+  // Found flags and multipliers of the last accepted state (the start of the next step's record).
+  std::vector<char> accepted_found_;
+  std::vector<double> accepted_lambda_;
+  ContactChanges last_changes_;
+  std::vector<ContactChanges> events_;
+  void accept_contacts();
   Vector v_last_;  // the velocity of the last damping_force call
   // Work vectors of the two tubes' sizes (split / join).
   mutable Vector xo_, xi_, yo_, yi_;

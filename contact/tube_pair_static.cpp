@@ -179,6 +179,21 @@ double penalty_max_step(const TubePairSystem& system, const Vector& du, double l
   return step;
 }
 
+/// The contact state of an iterate, node by node: the largest |w|, the least gap, and the nodes
+/// with candidate faces but no contact point.
+std::string contact_diagnosis(const TubePairSystem& system, double active_threshold) {
+  const ContactSummary s = system.summary(active_threshold);
+  const std::vector<ContactPoint>& cp = system.contacts();
+  std::ostringstream m;
+  if (s.worst_constraint >= 0)
+    m << "; largest |w| at " << describe(cp[static_cast<std::size_t>(s.worst_constraint)]);
+  if (s.closest >= 0) m << "; least gap at " << describe(cp[static_cast<std::size_t>(s.closest)]);
+  if (s.unprojected > 0)
+    m << "; " << s.unprojected << " nodes with candidate faces but no contact point (first: "
+      << describe(cp[static_cast<std::size_t>(s.first_unprojected)]) << ")";
+  return m.str();
+}
+
 }  // namespace
 
 TubePairStaticReport solve_tube_pair_static(TubePairSystem& system,
@@ -274,6 +289,7 @@ TubePairStaticReport solve_tube_pair_static(TubePairSystem& system,
       if (it <= options.grow_iterations) dmu = std::min(2.0 * dmu, 1.0 / options.load_steps);
       continue;
     }
+    const std::string contact_state = contact_diagnosis(system, options.active_threshold);
     system.restore(saved);
     if (++rep.cuts > options.max_cuts) {
       std::ostringstream m;
@@ -283,6 +299,7 @@ TubePairStaticReport solve_tube_pair_static(TubePairSystem& system,
       for (double h : history) m << " " << h;
       m << "; max |w| history:";
       for (double h : constraints) m << " " << h;
+      m << contact_state;
       rep.message = m.str();
       rep.load_factor = mu;
       system.evaluate(false);

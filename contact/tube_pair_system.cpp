@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <sstream>
 #include <stdexcept>
 
 namespace ctrfe::contact {
@@ -111,9 +112,11 @@ void TubePairSystem::update_contacts() {
     const std::vector<NodeContact> nc =
         closest_faces(contactor, target, broad.candidate_pairs(), options_.projection);
     for (const NodeContact& c : nc) {
-      if (!c.found()) continue;
       const std::size_t i = (role == 0 ? 0 : n_inner) + static_cast<std::size_t>(c.node);
       ContactPoint& p = contacts_[i];
+      p.candidates = c.candidates;
+      p.status = c.projection.status;
+      if (!c.found()) continue;
       p.found = true;
       p.face = c.face;
       p.status = c.projection.status;
@@ -507,16 +510,33 @@ ContactSummary TubePairSystem::summary(double active_threshold) const {
   s.contactor_nodes = static_cast<int>(contacts_.size());
   s.min_gap = std::numeric_limits<double>::infinity();
   for (const ContactPoint& p : contacts_) {
-    if (!p.found) continue;
+    if (!p.found) {
+      if (p.candidates > 0 && s.unprojected++ == 0) s.first_unprojected = p.index;
+      continue;
+    }
     ++s.found;
     if (p.lambda > active_threshold) ++s.active;
+    if (p.gap < s.min_gap) s.closest = p.index;
     s.min_gap = std::min(s.min_gap, p.gap);
     s.max_lambda = std::max(s.max_lambda, p.lambda);
     s.total_lambda += p.lambda;
+    if (s.worst_constraint < 0 || std::abs(p.cf.w) > s.max_constraint) s.worst_constraint = p.index;
     s.max_constraint = std::max(s.max_constraint, std::abs(p.cf.w));
     s.max_penetration = std::max(s.max_penetration, -p.gap);
   }
   return s;
+}
+
+std::string describe(const ContactPoint& p) {
+  std::ostringstream s;
+  s << (p.role == 0 ? "inner" : "outer") << " node " << p.node << " (";
+  if (p.found)
+    s << (p.role == 0 ? "outer" : "inner") << " face " << p.face << ", gap " << p.gap
+      << " mm, lambda " << p.lambda << " N, w " << p.cf.w << ", ";
+  else
+    s << "no contact point, " << p.candidates << " candidate faces, ";
+  s << to_string(p.status) << ")";
+  return s.str();
 }
 
 }  // namespace ctrfe::contact

@@ -50,6 +50,7 @@
 #include <array>
 #include <cstddef>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "contact/broad_phase.hpp"
@@ -112,6 +113,11 @@ struct ContactPoint {
   int node = -1;  ///< the contactor node, in its tube (inner for role 0, outer for role 1)
   int face = -1;  ///< the target face, in the other tube (-1: none)
   bool found = false;
+  /// Candidate faces the broad phase gave the node (0: out of the search radius). A node with
+  /// candidates but no contact point projects outside every candidate face (off the target's
+  /// free edge) or only onto degenerate / unconverged ones: ContactSummary::unprojected.
+  int candidates = 0;
+  /// Of the contact point; without one, of the closest attempt (outside, degenerate, ...).
   ProjectionStatus status = ProjectionStatus::not_converged;
   double gap = 0.0;     ///< g [mm], > 0 open
   double lambda = 0.0;  ///< multiplier (the node's normal contact force) [N]
@@ -140,7 +146,15 @@ struct ContactSummary {
   double total_lambda = 0.0;
   double max_constraint = 0.0;   ///< max |w_i| over the found nodes
   double max_penetration = 0.0;  ///< max(0, -min gap) over the found nodes [mm]
+  /// Contactor nodes with candidate faces but no contact point (ContactPoint::candidates).
+  int unprojected = 0;
+  /// Contact-point indices (-1: none): the first unprojected node, the largest |w|, the least gap.
+  int first_unprojected = -1, worst_constraint = -1, closest = -1;
 };
+
+/// "inner node 12 (face 40, gap 1.2e-05 mm, lambda 0.31 N, w 0, inside)": a contact point for a
+/// diagnosis.
+std::string describe(const ContactPoint& p);
 
 namespace detail {
 

@@ -26,6 +26,7 @@
 #include <cmath>
 #include <cstdio>
 #include <numbers>
+#include <string>
 #include <utility>
 #include <vector>
 
@@ -318,6 +319,34 @@ TEST(TubeContactMechanics, PatchTestUniformPressureGivesUniformMultipliers) {
   EXPECT_LE(std::abs(balance), 1e-6 * P);
   EXPECT_LE(rep.contact.max_penetration, 1e-3 * kTi);
   EXPECT_GT(contact_radial, 0.1 * P);
+}
+
+// 3. A failed solve names the contact state: the sliding test's lateral load with two Newton
+// iterations and no cuts allowed cannot converge; the report's message gives the iterate's
+// largest |w| and least gap node by node (TubePairSystem's describe: tube, node, face, gap,
+// lambda, status), beside the residual history.
+TEST(TubeContactMechanics, FailedStaticSolveNamesTheContactState) {
+  Pair p(0.005, 1.65);
+  clamp_base(p.so, p.mo);
+  clamp_base(p.si, p.mi);
+  TubePairSystem pair(p.so, p.mo, p.si, p.mi, pair_options());
+  const std::size_t off = pair.inner_offset();
+  const std::vector<int>& tip = p.mi.node_sets.at("distal");
+  auto load = [&](double mu, const Vector& f) {
+    for (std::size_t k = 0; k < f.size(); ++k) f(k) = 0.0;
+    for (int n : tip) f(off + 5 * static_cast<std::size_t>(n)) = mu * 2.0 / double(tip.size());
+  };
+  TubePairStaticOptions opt;
+  opt.load_steps = 1;
+  opt.max_iterations = 2;
+  opt.max_cuts = 0;
+  opt.force_scale = 2.0;
+  const TubePairStaticReport rep = solve_tube_pair_static(pair, load, {}, opt);
+  std::printf("  %s\n", rep.message.c_str());
+  EXPECT_FALSE(rep.converged);
+  EXPECT_NE(rep.message.find("least gap at inner node "), std::string::npos);
+  EXPECT_NE(rep.message.find("largest |w| at inner node "), std::string::npos);
+  EXPECT_NE(rep.message.find(" mm, lambda "), std::string::npos);
 }
 
 }  // namespace

@@ -121,5 +121,46 @@ TEST(TubePairDynamics, DraggedInnerTubeFeelsMuTimesTheNormalForce) {
   EXPECT_GT(r.min_gap_end, 0.0);
 }
 
+// 4. A bad state reported, not passed in silence: the inner tube of test 3 (frictionless here)
+// dragged out at 5 mm/s until its distal ring, which carries the largest contact forces (the
+// lateral load's reaction at the tip), leaves the bore at the outer tube's free end. The ring's
+// nodes then have no contact point (they project outside every bore face, off its free edge):
+// TubePairDynamics::last_changes() reports them lost at the step in which their z passes the
+// bore's end, with the multiplier they carried, and as unprojected while the broad phase still
+// gives them faces. The run goes on (the load moves to the next ring; no penetration).
+// Asserted: a step with >= 8 lost points (the ring) whose largest carried multiplier was > 1e-2 N
+// and belongs to a distal-ring node, within one step of the exit time (from the prescribed pull),
+// unprojected nodes reported, and the run completed without penetration.
+TEST(TubePairDynamics, DraggedOutOfTheBoreTheLostContactIsReported) {
+  DragSpec spec;
+  spec.friction = 0.0;
+  spec.speed = 5.0;
+  spec.t_end = 0.35;
+  const DragResult r = drag_against_friction(spec);
+  ASSERT_TRUE(r.report.completed) << r.report.message;
+  // The ring's z: tip_start + V (t - t_start / 2) after the smooth start.
+  const double t_exit = (r.bore_end - r.tip_start) / spec.speed + 0.5 * spec.t_start;
+  const DragSample* exit = nullptr;
+  int unprojected_steps = 0;
+  for (const DragSample& s : r.sliding) {
+    if (s.unprojected > 0) ++unprojected_steps;
+    if (s.lost > 0)
+      std::printf("  t %.3f: %d contact points lost (largest lambda %.4f N, inner node %d), %d "
+                  "unprojected; min gap %.2e mm, Newton %d\n",
+                  s.time, s.lost, s.max_lost_lambda, s.lost_node, s.unprojected, s.min_gap,
+                  s.newton);
+    if (s.lost >= 8 && (!exit || s.max_lost_lambda > exit->max_lost_lambda)) exit = &s;
+  }
+  std::printf("  exit expected at t = %.3f s (bore end z %.3f, ring at %.3f); %d steps with "
+              "unprojected nodes; cuts %ld\n",
+              t_exit, r.bore_end, r.tip_start, unprojected_steps, r.report.cuts);
+  ASSERT_NE(exit, nullptr);
+  EXPECT_GT(exit->max_lost_lambda, 1e-2);
+  EXPECT_NE(std::find(r.tip_ring.begin(), r.tip_ring.end(), exit->lost_node), r.tip_ring.end());
+  EXPECT_NEAR(exit->time, t_exit, spec.dt + 1e-9);
+  EXPECT_GT(unprojected_steps, 0);
+  EXPECT_GT(r.min_gap_end, 0.0);
+}
+
 }  // namespace
 }  // namespace ctrfe::contact
