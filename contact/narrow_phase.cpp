@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 #include "contact/narrow_phase.hpp"
 
+#include <Eigen/Dense>
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
@@ -192,6 +193,61 @@ GapGradient gap_gradient(const Projection& p) {
   for (int a = 0; a < p.nodes; ++a)
     g.coeff[static_cast<std::size_t>(a) + 1] = -p.N[static_cast<std::size_t>(a)];  // -N_a n
   return g;
+}
+
+GapSecondVariation gap_second_variation(const Projection& p, const Face& face) {
+  GapSecondVariation v;
+  if (p.status != ProjectionStatus::inside) return v;
+  v.valid = true;
+  v.count = 1 + face.nodes;
+  const ShapeValues s = shape_values(face.type, p.xi);
+  const Eigen::Vector3d a1 = face.combine(s.d1), a2 = face.combine(s.d2);
+  const Eigen::Vector3d x11 = face.combine(s.d11), x12 = face.combine(s.d12),
+                        x22 = face.combine(s.d22);
+  const Eigen::Vector3d& n = p.normal;
+  const double g = p.gap;
+  Eigen::Matrix2d m, kappa;
+  m << a1.dot(a1), a1.dot(a2), a2.dot(a1), a2.dot(a2);
+  kappa << n.dot(x11), n.dot(x12), n.dot(x12), n.dot(x22);
+  const Eigen::Matrix2d Hinv = (m - g * kappa).inverse();
+  Eigen::Matrix<double, 2, 3> A;
+  A.row(0) = a1.transpose();
+  A.row(1) = a2.transpose();
+  const Eigen::Matrix2d minv = m.inverse();
+  Eigen::Matrix<double, 3, 2> contra;  // columns a^alpha
+  contra.col(0) = minv(0, 0) * a1 + minv(0, 1) * a2;
+  contra.col(1) = minv(1, 0) * a1 + minv(1, 1) * a2;
+  // dxi / dy_b and dn / dy_b, block by block.
+  for (int b = 0; b < v.count; ++b) {
+    Eigen::Matrix<double, 2, 3> rhs;  // H dxi = rhs dy_b
+    Eigen::Matrix<double, 2, 3> direct = Eigen::Matrix<double, 2, 3>::Zero();  // N_{a,alpha} n^T
+    if (b == 0) {
+      rhs = A;
+    } else {
+      const auto a = static_cast<std::size_t>(b - 1);
+      direct.row(0) = s.d1[a] * n.transpose();
+      direct.row(1) = s.d2[a] * n.transpose();
+      rhs = -s.N[a] * A + g * direct;
+    }
+    const Eigen::Matrix<double, 2, 3> dxi = Hinv * rhs;
+    v.dxi.block<2, 3>(0, 3 * b) = dxi;
+    v.dnormal.block<3, 3>(0, 3 * b) = -contra * (direct + kappa * dxi);
+  }
+  // d2g / dy_b dy_c = n (dc_b / dy_c) + c_b dn / dy_c.
+  for (int b = 0; b < v.count; ++b) {
+    const double cb = b == 0 ? 1.0 : -s.N[static_cast<std::size_t>(b - 1)];
+    for (int c = 0; c < v.count; ++c) {
+      Eigen::Matrix3d block = cb * v.dnormal.block<3, 3>(0, 3 * c);
+      if (b > 0) {
+        const auto a = static_cast<std::size_t>(b - 1);
+        const Eigen::RowVector3d dcb =
+            -(s.d1[a] * v.dxi.block<1, 3>(0, 3 * c) + s.d2[a] * v.dxi.block<1, 3>(1, 3 * c));
+        block += n * dcb;
+      }
+      v.hessian.block<3, 3>(3 * b, 3 * c) = block;
+    }
+  }
+  return v;
 }
 
 std::vector<NodeContact> closest_faces(const ContactSurface& contactor,

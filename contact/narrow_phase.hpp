@@ -109,6 +109,30 @@ struct GapGradient {
 };
 GapGradient gap_gradient(const Projection& p);
 
+/// The projection's first variation and the gap's second, at a converged `inside` projection
+/// (Wriggers 2006, ch. 4, the linearisation of the closest-point projection; Laursen,
+/// Computational Contact and Impact Mechanics, 2002, ch. 5). Columns 3 b + d: component d of
+/// surface point y_b, b = 0 the contactor, 1 .. nodes the face's nodes. With a_alpha = x_{,alpha},
+/// the metric m = [a_alpha . a_beta], kappa_alpha beta = n . x_{,alpha beta} and, since r = g n at
+/// the solution, H = m - g kappa (the projection's Hessian), the linearised tangency conditions give
+///   H dxi = A (dy_s - sum_a N_a dy_a) + g [sum_a N_{a,alpha} n . dy_a]_alpha,   A = [a_1, a_2]^T,
+/// and from n . a_alpha = 0, |n| = 1 with the total da_alpha = sum_a N_{a,alpha} dy_a +
+/// x_{,alpha beta} dxi^beta:
+///   dn = -a^alpha (sum_a N_{a,alpha} n . dy_a + kappa_alpha beta dxi^beta),  a^alpha = m^{alpha beta} a_beta.
+/// The gap's Hessian follows from dg/dy_b = c_b n (c_0 = 1, c_a = -N_a(xi*)):
+///   d2g / dy_b dy_c = n (dc_b/dy_c) + c_b dn/dy_c,   dc_a/dy_c = -N_{a,beta} dxi^beta/dy_c,
+/// symmetric. For `boundary` projections (an edge or a corner of the faceted target) nothing is
+/// returned (valid false): their normal follows the node-to-point direction and is left out of
+/// the tangents (docs/contact.md).
+struct GapSecondVariation {
+  bool valid = false;
+  int count = 0;  ///< 1 + face nodes
+  Eigen::Matrix<double, 2, 21> dxi = Eigen::Matrix<double, 2, 21>::Zero();     ///< dxi / dy
+  Eigen::Matrix<double, 3, 21> dnormal = Eigen::Matrix<double, 3, 21>::Zero();  ///< dn / dy
+  Eigen::Matrix<double, 21, 21> hessian = Eigen::Matrix<double, 21, 21>::Zero();  ///< d2g / dy2
+};
+GapSecondVariation gap_second_variation(const Projection& p, const Face& face);
+
 /// The contact state of one contactor node: the best of its candidate faces.
 struct NodeContact {
   int node = -1;

@@ -258,6 +258,75 @@ TEST(NarrowPhase, GapLinearizationMatchesFiniteDifferences) {
   }
 }
 
+// The projection's first variation and the gap's second (gap_second_variation) against central
+// differences of project_point on the same warped quad and curved tri6, open and penetrating:
+// dxi/dy, dn/dy from re-projected xi and n, and the gap Hessian from the re-projected gap
+// gradient c_b n. h = 1e-6 on O(1) coordinates: truncation O(h^2) ~ 1e-12 of the third
+// derivatives, round-off ~ 1e-16 / h = 1e-10 against entries of O(1): asserted 1e-6 relative in
+// the 2-norm over all entries. The Hessian's asymmetry (it is a second derivative): 1e-12.
+void check_second_variation_fd(const Vec3& ys, const Face& face) {
+  const Projection p = project_point(ys, face);
+  ASSERT_EQ(p.status, ProjectionStatus::inside);
+  const GapSecondVariation v = gap_second_variation(p, face);
+  ASSERT_TRUE(v.valid);
+  const double h = 1e-6;
+  double err_xi = 0, ref_xi = 0, err_n = 0, ref_n = 0, err_h = 0, ref_h = 0;
+  for (int b = 0; b < v.count; ++b)
+    for (int d = 0; d < 3; ++d) {
+      Vec3 yp = ys, ym = ys;
+      Face fp = face, fm = face;
+      if (b == 0) {
+        yp[d] += h;
+        ym[d] -= h;
+      } else {
+        fp.y(d, b - 1) += h;
+        fm.y(d, b - 1) -= h;
+      }
+      const Projection pp = project_point(yp, fp), pm = project_point(ym, fm);
+      ASSERT_EQ(pp.status, ProjectionStatus::inside);
+      ASSERT_EQ(pm.status, ProjectionStatus::inside);
+      const int col = 3 * b + d;
+      const Eigen::Vector2d fd_xi = (pp.xi - pm.xi) / (2 * h);
+      const Vec3 fd_n = (pp.normal - pm.normal) / (2 * h);
+      err_xi += (fd_xi - v.dxi.col(col)).squaredNorm();
+      ref_xi += v.dxi.col(col).squaredNorm();
+      err_n += (fd_n - v.dnormal.col(col)).squaredNorm();
+      ref_n += v.dnormal.col(col).squaredNorm();
+      const GapGradient gp = gap_gradient(pp), gm = gap_gradient(pm);
+      for (int c = 0; c < v.count; ++c) {
+        const Vec3 fd = (gp.d_position(c) - gm.d_position(c)) / (2 * h);
+        const Vec3 an = v.hessian.block<3, 1>(3 * c, col);
+        err_h += (fd - an).squaredNorm();
+        ref_h += an.squaredNorm();
+      }
+    }
+  const int m = 3 * v.count;
+  const double asym = (v.hessian.topLeftCorner(m, m) - v.hessian.topLeftCorner(m, m).transpose()).norm();
+  std::printf("  g %+.2f: dxi rel %.1e, dn rel %.1e, Hessian rel %.1e, asymmetry %.1e\n", p.gap,
+              std::sqrt(err_xi / ref_xi), std::sqrt(err_n / ref_n), std::sqrt(err_h / ref_h),
+              asym / v.hessian.norm());
+  EXPECT_LT(std::sqrt(err_xi / ref_xi), 1e-6);
+  EXPECT_LT(std::sqrt(err_n / ref_n), 1e-6);
+  EXPECT_LT(std::sqrt(err_h / ref_h), 1e-6);
+  EXPECT_LT(asym, 1e-12 * v.hessian.norm());
+}
+
+TEST(NarrowPhase, ProjectionAndGapSecondVariationMatchFiniteDifferences) {
+  const Plane P;
+  Face q = flat_quad(P, 1.0);
+  q.y.col(2) += 0.25 * P.n;
+  q.y.col(0) -= 0.1 * P.n;
+  Face t = flat_tri6(P);
+  t.sign = -1.0;
+  t.y.col(3) += 0.2 * P.n;
+  t.y.col(4) += 0.15 * P.n;
+  t.y.col(5) -= 0.1 * P.n;
+  for (double h : {0.3, -0.05}) {
+    check_second_variation_fd(P.at(0.8, 0.5) + h * P.n, q);
+    check_second_variation_fd(P.at(0.7, 0.6) + h * P.n, t);
+  }
+}
+
 TEST(NarrowPhase, GapLinearizationThroughSurfaces) {
   // End to end: nested straight MITC6 tubes, the inner one shifted 0.01 toward +x; the gap of an
   // inner node near phi = 0 on its bore face, differentiated with respect to the mid-surface
