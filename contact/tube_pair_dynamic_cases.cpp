@@ -110,8 +110,9 @@ DissipationResult check_dissipation(const DissipationSpec& spec) {
   d.damping_distance = spec.damping_distance;
   d.friction = spec.friction;
   d.friction_velocity = spec.friction_velocity;
-  DynamicPair p(straight_pair_meshes(spec.clearance, spec.shift, spec.n_circ), true,
-                contact_options(1e-5), d);
+  TubePairOptions co = contact_options(1e-5);
+  co.geometric_stiffness = spec.geometric_stiffness;
+  DynamicPair p(straight_pair_meshes(spec.clearance, spec.shift, spec.n_circ), true, co, d);
   press(p, spec.force);
   if (!p.system.evaluate(true)) throw std::runtime_error(p.system.rejection());
   const std::size_t n = p.system.dofs();
@@ -170,6 +171,35 @@ DissipationResult check_dissipation(const DissipationSpec& spec) {
         block_err = std::max(block_err, std::abs(blocks(i / 5, i % 5, j % 5) - it.value()));
     }
   r.block_error = block_err / C.cwiseAbs().sum();
+
+  // The stiffness (shells + k_c G^T G + the geometric term) assembled, applied and by blocks.
+  const dynamics::SparseMatrix K = p.system.assemble(dynamics::Operator::stiffness);
+  const exec::View<double***> kblocks = p.system.block_diagonal(dynamics::Operator::stiffness);
+  for (int trial = 0; trial < spec.tangent_trials; ++trial) {
+    Vector x("x", n), kx("Kx", n);
+    Eigen::VectorXd xe = Eigen::VectorXd::Zero(static_cast<long>(n));
+    for (std::size_t k = 0; k < n; ++k)
+      if (!p.system.is_fixed(k)) xe(static_cast<long>(k)) = x(k) = u(rng);
+    p.system.apply(dynamics::Operator::stiffness, x, kx);
+    const Eigen::VectorXd kxe = K * xe;
+    double err = 0.0, ref = 0.0;
+    for (std::size_t k = 0; k < n; ++k) {
+      if (p.system.is_fixed(k)) continue;
+      err = std::max(err, std::abs(kxe(static_cast<long>(k)) - kx(k)));
+      ref = std::max(ref, std::abs(kx(k)));
+    }
+    r.stiffness_apply_error = std::max(r.stiffness_apply_error, err / ref);
+  }
+  double kblock_err = 0.0, ksum = 0.0;
+  for (int k = 0; k < K.outerSize(); ++k)
+    for (dynamics::SparseMatrix::InnerIterator it(K, k); it; ++it) {
+      const auto i = static_cast<std::size_t>(it.row()), j = static_cast<std::size_t>(it.col());
+      if (p.system.is_fixed(i) || p.system.is_fixed(j)) continue;
+      ksum += std::abs(it.value());
+      if (i / 5 == j / 5)
+        kblock_err = std::max(kblock_err, std::abs(kblocks(i / 5, i % 5, j % 5) - it.value()));
+    }
+  r.stiffness_block_error = kblock_err / ksum;
   return r;
 }
 

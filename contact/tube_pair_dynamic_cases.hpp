@@ -27,6 +27,7 @@ struct DissipationSpec {
   double friction = 0.3, friction_velocity = 1e-3;        ///< mu, eps_T [mm/s]
   Eigen::Vector3d velocity{0.3, -0.2, 1.0};               ///< V [mm/s]
   int tangent_trials = 3;
+  bool geometric_stiffness = true;  ///< TubePairOptions::geometric_stiffness (stiffness checks)
 };
 struct DissipationResult {
   int found = 0, damped = 0;  ///< contact points; of which with s(g) > 0
@@ -40,6 +41,9 @@ struct DissipationResult {
   double tangent_error = 0.0;
   double assembled_error = 0.0;  ///< |assemble(damping) x - apply(damping) x| / |C x|, max
   double block_error = 0.0;      ///< block_diagonal(damping) vs assemble's blocks / sum |C|
+  /// The stiffness operator's three forms on the free DOFs: |assemble(K) x - apply(K) x| / |K x|
+  /// (max over the trials, x zero at fixed DOFs) and block_diagonal(K) vs assemble's blocks.
+  double stiffness_apply_error = 0.0, stiffness_block_error = 0.0;
 };
 DissipationResult check_dissipation(const DissipationSpec& spec);
 

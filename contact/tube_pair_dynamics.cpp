@@ -327,6 +327,13 @@ void TubePairDynamics::apply(dynamics::Operator op, const Vector& x, const Vecto
       const double s = p.cf.stiffness() * gx;
       for (int k = 0; k < p.count; ++k)
         y(p.dof[static_cast<std::size_t>(k)]) += s * p.grad[static_cast<std::size_t>(k)];
+      const Eigen::MatrixXd& H = pair_.gap_hessian(static_cast<std::size_t>(p.index));
+      if (H.size() > 0) {  // the geometric term -lambda d2g/du2
+        Eigen::VectorXd xl(p.count);
+        for (int k = 0; k < p.count; ++k) xl(k) = x(p.dof[static_cast<std::size_t>(k)]);
+        const Eigen::VectorXd hx = -p.lambda * (H * xl);
+        for (int k = 0; k < p.count; ++k) y(p.dof[static_cast<std::size_t>(k)]) += hx(k);
+      }
     } else {
       spread(p, dissipation_tangent(p, relative_motion(p, v_last_)) * relative_motion(p, x), y);
     }
@@ -373,6 +380,8 @@ exec::View<double***> TubePairDynamics::block_diagonal(dynamics::Operator op) co
     if (op == dynamics::Operator::stiffness) {
       const Eigen::Map<const Eigen::VectorXd> g(p.grad.data(), p.count);
       c = p.cf.stiffness() * g * g.transpose();
+      const Eigen::MatrixXd& H = pair_.gap_hessian(static_cast<std::size_t>(p.index));
+      if (H.size() > 0) c -= p.lambda * H;
     } else {
       const auto B = motion_matrix(p);
       c = B.transpose() * dissipation_tangent(p, relative_motion(p, v_last_)) * B;

@@ -156,6 +156,7 @@ BentPairResult solve_bent_pair(const BentPairSpec& spec) {
   TubePairOptions options;
   options.eps_N = spec.eps_N;
   options.symmetric = spec.symmetric;
+  options.geometric_stiffness = spec.geometric_stiffness;
   options.broad.search_radius = 0.1;
   TubePairSystem pair(so, mo, si, mi, options);
   pair.evaluate(false);

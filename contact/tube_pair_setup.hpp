@@ -93,6 +93,7 @@ struct BentPairSpec {
   double eps_N = 1e-5;  ///< lambda ~ 6 N at the tip -> g ~ 2e-6 mm
   int load_steps = 2;
   bool symmetric = false;  ///< TubePairOptions::symmetric (two-pass contact)
+  bool geometric_stiffness = false;  ///< TubePairOptions::geometric_stiffness
 };
 
 struct BentPairResult {

@@ -23,6 +23,43 @@ void copy_state(const kernels::ShellSystem& s, exec::View<double**>& x, exec::Vi
   }
 }
 
+/// d2g/du2 over a contact point's row DOFs from the gap's Hessian in the surface points y_b:
+/// y_b = x_b + o_b V_b (o_b = sigma_b t_b / 2), dy_b/du_b = J_b = [I, -o_b V2_b, o_b V1_b], and
+/// the directors' second variation d2V/dalpha2 = d2V/dbeta2 = -V (exp of alpha V1 + beta V2
+/// applied to the frame; no mixed term): H_u = J^T H_y J + diag over each node's rotations of
+/// (dg/dy_b) . (-o_b V_b) = -c_b o_b n . V_b. Fixed DOFs' rows and columns 0 (as G's entries).
+Eigen::MatrixXd gap_hessian_in_dofs(const ContactPoint& p, const GapSecondVariation& v,
+                                    const ContactSurface& contactor, const ContactSurface& target,
+                                    const kernels::ShellSystem& contactor_shell,
+                                    const kernels::ShellSystem& target_shell,
+                                    std::size_t contactor_base, std::size_t target_base,
+                                    const TubePairSystem& pair) {
+  if (!v.valid) return {};
+  const int nb = p.count / 5;
+  Eigen::MatrixXd J = Eigen::MatrixXd::Zero(3 * nb, 5 * nb);
+  Eigen::VectorXd rotational = Eigen::VectorXd::Zero(5 * nb);
+  for (int b = 0; b < nb; ++b) {
+    const auto bb = static_cast<std::size_t>(b);
+    const std::size_t node = (p.dof[5 * bb] - (b == 0 ? contactor_base : target_base)) / 5;
+    const kernels::ShellSystem& s = b == 0 ? contactor_shell : target_shell;
+    const double o = (b == 0 ? contactor : target).offset(node);
+    J.block<3, 3>(3 * b, 5 * b).setIdentity();
+    J.block<3, 1>(3 * b, 5 * b + 3) = -o * s.frame_v2(node);
+    J.block<3, 1>(3 * b, 5 * b + 4) = o * s.frame_v1(node);
+    const double second = -p.weight[bb] * o * p.normal.dot(s.director(node));
+    rotational(5 * b + 3) = second;
+    rotational(5 * b + 4) = second;
+  }
+  Eigen::MatrixXd H = J.transpose() * v.hessian.topLeftCorner(3 * nb, 3 * nb) * J;
+  H.diagonal() += rotational;
+  for (int k = 0; k < p.count; ++k)
+    if (pair.is_fixed(p.dof[static_cast<std::size_t>(k)])) {
+      H.row(k).setZero();
+      H.col(k).setZero();
+    }
+  return H;
+}
+
 }  // namespace
 
 TubePairSystem::TubePairSystem(kernels::ShellSystem& outer, const mesh::ShellMesh& outer_mesh,
@@ -43,6 +80,7 @@ TubePairSystem::TubePairSystem(kernels::ShellSystem& outer, const mesh::ShellMes
   lambda_.assign(points, 0.0);
   had_contact_.assign(points, 0);
   contacts_.resize(points);
+  hessian_.resize(points);
   saddle_index_.assign(points, -1);
   refresh_surfaces();
   broad_ =
@@ -93,6 +131,7 @@ void TubePairSystem::update_contacts() {
   refresh_surfaces();
   const std::size_t n_inner = inner_.nodes();
   for (std::size_t i = 0; i < contacts_.size(); ++i) {
+    hessian_[i].resize(0, 0);
     contacts_[i] = ContactPoint{};
     contacts_[i].index = static_cast<int>(i);
     contacts_[i].role = i < n_inner ? 0 : 1;
@@ -147,6 +186,11 @@ void TubePairSystem::update_contacts() {
         p.arm_alpha[bb] = -cb * offset * s.frame_v2(node);
         p.arm_beta[bb] = cb * offset * s.frame_v1(node);
       }
+      if (options_.geometric_stiffness)
+        hessian_[i] = gap_hessian_in_dofs(p, gap_second_variation(c.projection, target.face(
+                                                                      static_cast<std::size_t>(c.face))),
+                                          contactor, target, contactor_shell, target_shell,
+                                          contactor_base, target_base, *this);
       const MultiplierSolve m = local_multiplier(p.gap);
       if (!had_contact_[i]) {
         lambda_[i] = m.valid ? m.lambda : std::sqrt(eps);
@@ -340,8 +384,27 @@ BaseColumn block_column(const Eigen::SparseMatrix<double>& Ko, const Eigen::Spar
 }  // namespace
 
 Eigen::SparseMatrix<double> TubePairSystem::contact_tangent() const {
-  return with_contact_terms(contacts_, static_cast<int>(dofs()), 0,
-                            [](int) { return BaseColumn{}; }, work_);
+  Eigen::SparseMatrix<double> k = with_contact_terms(contacts_, static_cast<int>(dofs()), 0,
+                                                     [](int) { return BaseColumn{}; }, work_);
+  if (options_.geometric_stiffness) k += geometric_tangent();
+  return k;
+}
+
+Eigen::SparseMatrix<double> TubePairSystem::geometric_tangent() const {
+  std::vector<Eigen::Triplet<double>> t;
+  for (const ContactPoint& p : contacts_) {
+    const Eigen::MatrixXd& H = hessian_[static_cast<std::size_t>(p.index)];
+    if (!p.found || H.size() == 0) continue;
+    for (int j = 0; j < p.count; ++j)
+      for (int i = 0; i < p.count; ++i)
+        if (H(i, j) != 0.0)
+          t.emplace_back(static_cast<int>(p.dof[static_cast<std::size_t>(i)]),
+                         static_cast<int>(p.dof[static_cast<std::size_t>(j)]), -p.lambda * H(i, j));
+  }
+  const auto n = static_cast<int>(dofs());
+  Eigen::SparseMatrix<double> m(n, n);
+  m.setFromTriplets(t.begin(), t.end());
+  return m;
 }
 
 namespace {
@@ -365,9 +428,11 @@ Eigen::SparseMatrix<double> TubePairSystem::assemble() const {
   Eigen::SparseMatrix<double> Ko = outer_.assemble(), Ki = inner_.assemble();
   Ko.makeCompressed();
   Ki.makeCompressed();
-  return with_contact_terms(
+  Eigen::SparseMatrix<double> k = with_contact_terms(
       contacts_, static_cast<int>(dofs()), Ko.nonZeros() + Ki.nonZeros(),
       [&](int j) { return block_column(Ko, Ki, j); }, work_);
+  if (options_.geometric_stiffness) k += geometric_tangent();
+  return k;
 }
 
 Eigen::SparseMatrix<double> TubePairSystem::assemble_shells() const {
@@ -388,6 +453,13 @@ Eigen::SparseMatrix<double> TubePairSystem::assemble_saddle() const {
   std::vector<Eigen::Triplet<double>>& t = triplets_;
   t.clear();
   add_shell_triplets(outer_, inner_, static_cast<int>(inner_offset()), t);
+  if (options_.geometric_stiffness) {
+    // The normal's variation belongs to K (it is -lambda d2g/du2, not part of the condensation).
+    const Eigen::SparseMatrix<double> kg = geometric_tangent();
+    for (int c = 0; c < kg.outerSize(); ++c)
+      for (Eigen::SparseMatrix<double>::InnerIterator it(kg, c); it; ++it)
+        t.emplace_back(static_cast<int>(it.row()), static_cast<int>(it.col()), it.value());
+  }
   const auto n = static_cast<int>(dofs());
   for (const ContactPoint& p : contacts_) {
     if (!p.found) continue;
@@ -493,7 +565,7 @@ void TubePairSystem::update(const Vector& du, double step) {
 }
 
 TubePairSystem::State TubePairSystem::save() const {
-  return {outer_.save(), inner_.save(), lambda_, had_contact_, contacts_};
+  return {outer_.save(), inner_.save(), lambda_, had_contact_, contacts_, hessian_};
 }
 
 void TubePairSystem::restore(const State& s) {
@@ -502,6 +574,7 @@ void TubePairSystem::restore(const State& s) {
   lambda_ = s.lambda;
   had_contact_ = s.had_contact;
   contacts_ = s.contacts;
+  hessian_ = s.hessian;
   number_multipliers();
 }
 

@@ -102,6 +102,12 @@ struct TubePairOptions {
   /// (a second broad phase and a second set of contact points after the first), so that
   /// neither surface's nodes pass through the other's faces (two-pass node-to-surface).
   bool symmetric = false;
+  /// The normal's variation in the tangent: -lambda_i d2g_i/du2 per contact point (the gap's
+  /// Hessian through the projection, narrow_phase.hpp gap_second_variation, and the directors'
+  /// second variation: d2V/dalpha2 = d2V/dbeta2 = -V), so that Newton converges quadratically;
+  /// for `inside` projections (edge and corner points keep the first-order tangent). The tangent
+  /// may then be indefinite (the direct solvers fall back to LU).
+  bool geometric_stiffness = false;
 };
 
 /// One contactor node's contact state (valid after evaluate / update_contacts).
@@ -218,8 +224,15 @@ class TubePairSystem {
   /// The masked tangent: block diagonal of the shells' K plus the contact term (after
   /// evaluate(true)).
   Eigen::SparseMatrix<double> assemble() const;
-  /// The contact term sum_i k_i G_i^T G_i alone (dofs() x dofs()).
+  /// The contact term sum_i k_i G_i^T G_i alone (dofs() x dofs()), with the geometric term if
+  /// TubePairOptions::geometric_stiffness.
   Eigen::SparseMatrix<double> contact_tangent() const;
+  /// The geometric term -sum_i lambda_i d2g_i/du2 (dofs() x dofs(); empty pattern when the
+  /// option is off), fixed DOFs' rows and columns 0.
+  Eigen::SparseMatrix<double> geometric_tangent() const;
+  /// d2g/du2 of contact point `index` over its row's DOFs (p.dof), count x count; 0 x 0 where
+  /// not computed (option off, not found, or not an inside projection).
+  const Eigen::MatrixXd& gap_hessian(std::size_t index) const { return hessian_[index]; }
   /// The condensed right-hand side b = -r - sum_i (w_i / w_lambda,i) G_i^T (fixed DOFs 0).
   void condensed_rhs(const Vector& r, const Vector& b) const;
 
@@ -268,6 +281,7 @@ class TubePairSystem {
     std::vector<double> lambda;
     std::vector<char> had_contact;
     std::vector<ContactPoint> contacts;
+    std::vector<Eigen::MatrixXd> hessian;
   };
   State save() const;
   void restore(const State& s);
@@ -299,6 +313,7 @@ class TubePairSystem {
   std::vector<double> lambda_;     // per contact point (index)
   std::vector<char> had_contact_;  // per contact point: found at the last update_contacts
   std::vector<ContactPoint> contacts_;
+  std::vector<Eigen::MatrixXd> hessian_;  // per contact point: d2g/du2 (geometric_stiffness)
   std::vector<long> saddle_index_;  // per contact point: multiplier index in the saddle system, or -1
   std::size_t multipliers_ = 0;
   mutable std::vector<Eigen::Triplet<double>> triplets_;  // assemble_saddle()'s workspace

@@ -15,6 +15,7 @@
 #include <cstdio>
 #include <numbers>
 #include <random>
+#include <utility>
 #include <vector>
 
 #include "contact/tube_pair_setup.hpp"
@@ -136,8 +137,12 @@ TEST(TubePair, SymmetricPassGapGradientMatchesFiniteDifferences) {
   EXPECT_LT(gap_gradient_error(pair), 1e-6);
 }
 
-TEST(TubePair, ContactTangentMatchesFiniteDifferencesOfTheContactResidual) {
+/// The contact tangent against central differences of the contact residual: (a) with the gap
+/// rows frozen (what k_c G^T G includes), (b) the full derivative. Returns (a)'s and (b)'s relative
+/// errors.
+std::pair<double, double> contact_tangent_errors(bool geometric) {
   SmallPair P;
+  P.options.geometric_stiffness = geometric;
   TubePairSystem pair(P.so, P.mo, P.si, P.mi, P.options);
   pair.update_contacts();
   pair.set_local_multipliers();  // lambda = eps_N / g: on w = 0, so k_c = eps_N / g^2
@@ -181,22 +186,34 @@ TEST(TubePair, ContactTangentMatchesFiniteDifferencesOfTheContactResidual) {
     Ffull.col(j) = (bp - bm) / (2 * h);
   }
   const double rel = (Ffrozen - Kc).norm() / Kc.norm();
-  const double geometric = (Ffull - Kc).norm() / Kc.norm();
-  std::printf(
-      "contact tangent vs FD: included part rel %.2e; full derivative rel %.2e (the "
-      "omitted geometric term, lambda/R against lambda/g)\n",
-      rel, geometric);
-  EXPECT_LT(rel, 1e-5);
+  const double rel_full = (Ffull - Kc).norm() / Kc.norm();
+  std::printf("contact tangent (geometric term %s) vs FD: frozen rows rel %.2e; full derivative "
+              "rel %.2e\n",
+              geometric ? "on" : "off", rel, rel_full);
   EXPECT_LT((Kc - Kc.transpose()).norm(), 1e-14 * Kc.norm());
-  // The omitted term is small against the retained one (g / R ~ 0.03 here) but not round-off.
-  EXPECT_LT(geometric, 0.2);
+  return {rel, rel_full};
+}
+
+// Without the geometric term the tangent is the frozen-row derivative to FD accuracy, and the full
+// derivative differs by the omitted -lambda dG/du (lambda / R against lambda / g: g / R ~ 0.03
+// here, measured 4.9 %); with it (TubePairOptions::geometric_stiffness) the tangent is the full
+// derivative: 1e-5 (central differences h = 1e-6 of a residual whose scale is eps_N / g^2).
+TEST(TubePair, ContactTangentMatchesFiniteDifferencesOfTheContactResidual) {
+  const auto [frozen_off, full_off] = contact_tangent_errors(false);
+  EXPECT_LT(frozen_off, 1e-5);
+  // The omitted term is small against the retained one but not round-off.
+  EXPECT_GT(full_off, 1e-3);
+  EXPECT_LT(full_off, 0.2);
+  const auto [frozen_on, full_on] = contact_tangent_errors(true);
+  EXPECT_LT(full_on, 1e-5);
+  EXPECT_GT(frozen_on, 1e-3);
 }
 
 // ---------------------------------------------------------------------------------------------
 // Verification: a straight and a pre-curved tube, nested, clamped at the common base
 // (contact/tube_pair_setup.hpp builds and solves the pair; the suite's contact cases use it too).
 
-BentPairResult check_bent_pair(bool outer_curved, bool symmetric = false) {
+BentPairResult check_bent_pair(bool outer_curved, bool symmetric = false, bool geometric = false) {
   const double length = 40.0, bend_radius = 150.0, clearance = 0.005, wall = 0.2;
   const auto t0 = std::chrono::steady_clock::now();
   BentPairSpec spec;
@@ -206,6 +223,7 @@ BentPairResult check_bent_pair(bool outer_curved, bool symmetric = false) {
   spec.clearance = clearance;
   spec.material = kNitinol;
   spec.symmetric = symmetric;
+  spec.geometric_stiffness = geometric;
   const BentPairResult r = solve_bent_pair(spec);
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -262,6 +280,29 @@ TEST(TubePair, SymmetricContactKeepsTheStiffnessWeightedCurvature) {
   EXPECT_GT(two.swapped_found, 0);
   EXPECT_GT(two.swapped_min_gap, 0.0);
   EXPECT_NEAR(two.kappa_measured / one.kappa_measured, 1.0, 1e-3);
+}
+
+// The geometric term (TubePairOptions::geometric_stiffness: the normal's variation, the exact
+// tangent) changes the Newton path, not the solution: the pre-curved inner tube's curvature to
+// 1e-6 of the first-order tangent's run. Iterations are printed, not asserted: on this problem the
+// count is set by the barrier's gap-closing phase, and the first-order tangent already converges
+// at the end almost quadratically (the omitted term is g / R ~ 5 % of the retained one). Measured:
+// inner curved 77 -> 51 iterations, outer curved 43 -> 48; both end 1e-3 -> 3e-5 -> 3e-8 -> 2e-11
+// (first-order) and 1e-3 -> 6e-5 -> 1e-7 -> 4e-11 (exact).
+TEST(TubePair, GeometricStiffnessGivesTheSameSolution) {
+  const BentPairResult first = check_bent_pair(false);
+  const BentPairResult exact = check_bent_pair(false, false, true);
+  ASSERT_TRUE(exact.report.converged);
+  std::printf("  inner curved: Newton %ld (first-order tangent) vs %ld (with the geometric term); "
+              "kappa rel %+.2e\n",
+              first.report.iterations, exact.report.iterations,
+              exact.kappa_measured / first.kappa_measured - 1.0);
+  for (const BentPairResult* r : {&first, &exact}) {
+    std::printf("    last step's residuals:");
+    for (double x : r->report.last_residuals) std::printf(" %.1e", x);
+    std::printf("\n");
+  }
+  EXPECT_NEAR(exact.kappa_measured / first.kappa_measured, 1.0, 1e-6);
 }
 
 }  // namespace

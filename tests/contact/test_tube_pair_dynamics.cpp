@@ -29,7 +29,8 @@ namespace {
 // split along n is tested. Asserted to 1e-12 relative (sums of a few dozen terms). The damping
 // tangent against central differences of damping_force at that velocity, along random
 // directions: 1e-6 relative (the differences' truncation, h = 1e-6 |V|, on a force whose
-// curvature scale is eps_T); assemble() and block_diagonal() against apply().
+// curvature scale is eps_T); assemble() and block_diagonal() against apply(), for the damping and
+// for the stiffness with the geometric term (geometric_stiffness on).
 TEST(TubePairDynamics, DissipationIsEquation14PlusCoulombAtAPrescribedVelocity) {
   const DissipationResult r = check_dissipation(DissipationSpec{});
   std::printf(
@@ -47,6 +48,11 @@ TEST(TubePairDynamics, DissipationIsEquation14PlusCoulombAtAPrescribedVelocity) 
   EXPECT_LE(r.tangent_error, 1e-6);
   EXPECT_LE(r.assembled_error, 1e-12);
   EXPECT_LE(r.block_error, 1e-12);
+  // The stiffness with the geometric term: assembled, applied and by blocks agree (round-off).
+  std::printf("  stiffness: |assembled - applied| %.2e, blocks %.2e\n", r.stiffness_apply_error,
+              r.stiffness_block_error);
+  EXPECT_LE(r.stiffness_apply_error, 1e-10);
+  EXPECT_LE(r.stiffness_block_error, 1e-12);
 }
 
 void print(const CollisionSpec& spec, const CollisionResult& c) {
