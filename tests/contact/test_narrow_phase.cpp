@@ -203,6 +203,24 @@ TEST(NarrowPhase, CurvedTri6MatchesSampledDistanceAndCylinder) {
   EXPECT_GE(checked, 3);
 }
 
+/// The contactor point and the face with coordinate d of point b (0: the contactor, 1 .. nodes:
+/// the face's nodes) moved by +h and by -h.
+struct Perturbed {
+  Vec3 yp, ym;
+  Face fp, fm;
+};
+Perturbed perturbed(const Vec3& ys, const Face& face, int b, int d, double h) {
+  Perturbed q{ys, ys, face, face};
+  if (b == 0) {
+    q.yp[d] += h;
+    q.ym[d] -= h;
+  } else {
+    q.fp.y(d, b - 1) += h;
+    q.fm.y(d, b - 1) -= h;
+  }
+  return q;
+}
+
 // Central differences of the gap (re-projected on the same face) with respect to every coordinate
 // of y_s and the face nodes, against gap_gradient. h = 1e-6 on O(1) coordinates: truncation
 // O(h^2 g''') ~ 1e-12, round-off ~ 1e-16 / 1e-6 = 1e-10, so rel 1e-6 in the gradient's norm is
@@ -221,16 +239,8 @@ void check_gap_gradient_fd(const Vec3& ys, const Face& face, bool boundary = fal
   double err = 0.0, norm = 0.0;
   for (int b = 0; b < G.count; ++b)
     for (int d = 0; d < 3; ++d) {
-      Vec3 yp = ys, ym = ys;
-      Face fp = face, fm = face;
-      if (b == 0) {
-        yp[d] += h;
-        ym[d] -= h;
-      } else {
-        fp.y(d, b - 1) += h;
-        fm.y(d, b - 1) -= h;
-      }
-      const Projection pp = project(yp, fp), pm = project(ym, fm);
+      const Perturbed q = perturbed(ys, face, b, d, h);
+      const Projection pp = project(q.yp, q.fp), pm = project(q.ym, q.fm);
       ASSERT_EQ(pp.status, expected);
       ASSERT_EQ(pm.status, expected);
       const double fd = (pp.gap - pm.gap) / (2.0 * h);
@@ -273,16 +283,8 @@ void check_second_variation_fd(const Vec3& ys, const Face& face) {
   double err_xi = 0, ref_xi = 0, err_n = 0, ref_n = 0, err_h = 0, ref_h = 0;
   for (int b = 0; b < v.count; ++b)
     for (int d = 0; d < 3; ++d) {
-      Vec3 yp = ys, ym = ys;
-      Face fp = face, fm = face;
-      if (b == 0) {
-        yp[d] += h;
-        ym[d] -= h;
-      } else {
-        fp.y(d, b - 1) += h;
-        fm.y(d, b - 1) -= h;
-      }
-      const Projection pp = project_point(yp, fp), pm = project_point(ym, fm);
+      const Perturbed q = perturbed(ys, face, b, d, h);
+      const Projection pp = project_point(q.yp, q.fp), pm = project_point(q.ym, q.fm);
       ASSERT_EQ(pp.status, ProjectionStatus::inside);
       ASSERT_EQ(pm.status, ProjectionStatus::inside);
       const int col = 3 * b + d;
