@@ -90,7 +90,7 @@ double annulus_second_moment(double r, double t) {
   return std::numbers::pi * r * t * (r * r + t * t / 4.0);
 }
 
-RobotPairMeshes robot_c_meshes(mesh::ElementType type, int n_circ, int n_arc) {
+RobotPairMeshes robot_c_meshes(mesh::ElementType type, int n_circ, int n_arc, bool facing_flats) {
   auto tube = [&](double mid_radius, double wall, std::vector<Segment> segments,
                   std::vector<int> n_axial) {
     mesh::TubeMeshSpec spec;
@@ -104,9 +104,10 @@ RobotPairMeshes robot_c_meshes(mesh::ElementType type, int n_circ, int n_arc) {
   };
   RobotPairMeshes r;
   r.outer = tube(1.22, 0.22, {{SegmentKind::curved, 150.0, 93.0}}, {n_arc});
-  r.inner =
-      tube(0.875, 0.44, {{SegmentKind::straight, 18.0, 0.0}, {SegmentKind::curved, 150.0, 93.0}},
-           {n_arc * 18 / 150 + 1, n_arc});
+  const std::vector<Segment> inner_segments{{SegmentKind::straight, 18.0, 0.0},
+                                            {SegmentKind::curved, 150.0, 93.0}};
+  r.inner = tube(0.875, 0.44, inner_segments, {n_arc * 18 / 150 + 1, n_arc + (facing_flats ? 1 : 0)});
+  if (facing_flats) turn_rings(r.inner, inner_segments, 0.875, std::numbers::pi / n_circ);
   for (std::size_t i = 0; i < r.inner.nodes(); ++i) r.inner.x(i, 2) -= 18.0;
   return r;
 }

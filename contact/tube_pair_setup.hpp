@@ -57,7 +57,13 @@ double annulus_second_moment(double r, double t);
 struct RobotPairMeshes {
   mesh::ShellMesh outer, inner;
 };
-RobotPairMeshes robot_c_meshes(mesh::ElementType type, int n_circ, int n_arc);
+/// facing_flats: the inner tube's rings turned by half a sector (its nodes face the bore's flats,
+/// not its corners) and its arc one cell finer (its rings off the bore's): the layout in which
+/// Newton converges (docs/contact.md, "Finding: robot C's pair and its mesh layout"). The turned
+/// inner tube clears the flats only where the bore's sag 1.11 (1 - cos(pi / n_circ)) is below the
+/// 0.015 mm clearance: n_circ >= 28 for MITC4 (MITC6's faces are curved).
+RobotPairMeshes robot_c_meshes(mesh::ElementType type, int n_circ, int n_arc,
+                               bool facing_flats = false);
 
 /// Two straight nested MITC4 tubes of n_circ cells around (the contact mechanics tests' set-up,
 /// tests/contact/test_tube_contact_mechanics.cpp and test_tube_pair_dynamics.cpp): an outer tube

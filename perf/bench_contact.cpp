@@ -26,25 +26,37 @@
 ///
 ///   build/perf/bench_contact --benchmark_min_time=0.5
 ///
+/// - BM_ContactDynamicStep: robot C's pair assembled, then time steps of its inner tube's base
+///   turned (see its comment).
+///
 /// (numbers and machine: docs/contact.md).
 
 #include <benchmark/benchmark.h>
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 #include <Eigen/Sparse>
 #include <algorithm>
 #include <chrono>
 #include <memory>
+#include <numbers>
+#include <string>
 #include <utility>
 #include <vector>
 
 #include "contact/broad_phase.hpp"
 #include "contact/contact_surface.hpp"
 #include "contact/narrow_phase.hpp"
+#include "contact/tube_pair_dynamics.hpp"
 #include "contact/tube_pair_setup.hpp"
+#include "contact/tube_pair_static.hpp"
 #include "contact/tube_pair_system.hpp"
+#include "core/dynamics/schemes.hpp"
+#include "core/dynamics/time_integrator.hpp"
 #include "core/exec/execution_space.hpp"
 #include "core/mesh/tube_mesh.hpp"
+#include "kernels/shell/shell_dynamics.hpp"
+#include "kernels/shell/shell_mass.hpp"
 #include "kernels/shell/shell_system.hpp"
 
 namespace {
@@ -269,6 +281,85 @@ void BM_NewtonIterationContact(benchmark::State& state) {
   state.counters["tangent_nnz"] = double(nonzeros);
 }
 
+/// - BM_ContactDynamicStep: robot C's pair in the layout in which Newton converges
+///   (robot_c_meshes(quad4, 32, 60, facing_flats): the inner tube's nodes facing the bore's flats,
+///   its rings off the bore's; 21,000-odd DOF) as a TubePairDynamics: lumped nitinol mass (rho
+///   6.45e-9 t/mm^3), eq. (14) damping C_N = C_T = 1e-3 N s/mm, frictionless, eps_N 1e-5. First the
+///   assembly step (paper sec. 3: the nested tubes' static equilibrium, both bases clamped, no load;
+///   tolerance 1e-6 N, above the ~1e-7 N rounding floor of this mesh), then the inner tube's base
+///   ring turned about the axis at 36 deg/s in Bathe steps of 1/36 s (1 deg per step, the tube
+///   turn's rate), the direct solver. One benchmark iteration = one accepted time step, the run
+///   going on from the previous iteration's state. Counters: newton (iterations per step, both
+///   sub-steps), cuts, found (contact points), max_lambda [N], base_deg (input angle reached),
+///   assembly_newton.
+/// Args: threads.
+void BM_ContactDynamicStep(benchmark::State& state) {
+  exec::initialize(static_cast<int>(state.range(0)));
+  contact::RobotPairMeshes m = contact::robot_c_meshes(ElementType::quad4, 32, 60, true);
+  const kernels::mitc4::Material nitinol{48870.0, 0.3};
+  kernels::ShellSystem so = contact::make_shell(m.outer, nitinol),
+                       si = contact::make_shell(m.inner, nitinol);
+  contact::clamp_base(so, m.outer);
+  contact::clamp_base(si, m.inner);
+  contact::TubePairSystem pair(so, m.outer, si, m.inner, contact::TubePairOptions{});
+  contact::TubePairStaticOptions assembly;
+  assembly.load_steps = 1;
+  assembly.force_scale = 1.0;
+  assembly.tolerance = 1e-6;
+  const contact::TubePairStaticReport rep = contact::solve_tube_pair_static(
+      pair,
+      [](double, const contact::TubePairSystem::Vector& f) {
+        for (std::size_t k = 0; k < f.size(); ++k) f(k) = 0.0;
+      },
+      {}, assembly);
+  if (!rep.converged) {
+    state.SkipWithError(("assembly: " + rep.message).c_str());
+    return;
+  }
+  constexpr double kRho = 6.45e-9;
+  auto mass = [&](const mesh::ShellMesh& t) {
+    return kernels::ShellMass(t.x, t.director, t.thickness, t.connectivity, kRho,
+                              kernels::MassKind::lumped);
+  };
+  kernels::ShellDynamics dyn_o(so, mass(m.outer)), dyn_i(si, mass(m.inner));
+  const double omega = 36.0 * std::numbers::pi / 180.0;  // [rad/s]
+  dyn_i.prescribe(m.inner.node_sets.at("base"), [omega](double t) {
+    kernels::RigidMotion r;
+    r.rotation = Eigen::AngleAxisd(omega * t, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    return r;
+  });
+  contact::ContactDissipationOptions d;
+  d.damping_normal = d.damping_tangential = 1e-3;
+  contact::TubePairDynamics system(pair, dyn_o, dyn_i, d);
+  dynamics::DynamicOptions o;
+  o.dt = 1.0 / 36.0;
+  o.newton.tolerance = 1e-8;
+  o.newton.floor_tolerance = 1e-6;
+  o.newton.max_iterations = 30;
+  dynamics::TimeIntegrator ti(system, dynamics::make_scheme("bathe"), o);
+  ti.initialize(0.0);
+  long newton = 0, cuts = 0, steps = 0;
+  for (auto _ : state) {
+    const dynamics::DynamicReport r = ti.advance_to(ti.time() + o.dt);
+    if (!r.completed) {
+      state.SkipWithError(r.message.c_str());
+      break;
+    }
+    newton += r.newton_iterations;
+    cuts += r.cuts;
+    steps += r.steps;
+  }
+  const contact::ContactSummary s = pair.summary(0.0);
+  const double n = std::max(1.0, double(steps));
+  state.counters["newton"] = double(newton) / n;
+  state.counters["cuts"] = double(cuts);
+  state.counters["found"] = double(s.found);
+  state.counters["max_lambda"] = s.max_lambda;
+  state.counters["base_deg"] = ti.time() * 36.0;
+  state.counters["dofs"] = double(system.dofs());
+  state.counters["assembly_newton"] = double(rep.iterations);
+}
+
 void meshes(benchmark::internal::Benchmark* b) {
   b->ArgNames({"mesh"});
   for (int m : {0, 1, 2}) b->Arg(m);
@@ -286,5 +377,11 @@ BENCHMARK(BM_NewtonIterationContact)
     ->Args({0, 2})
     ->Args({1, 1})
     ->Args({2, 1})
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_ContactDynamicStep)
+    ->ArgNames({"threads"})
+    ->Arg(1)
+    ->Arg(2)
+    ->Iterations(3)
     ->Unit(benchmark::kMillisecond);
 BENCHMARK_MAIN();
