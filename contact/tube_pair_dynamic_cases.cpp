@@ -13,6 +13,8 @@
 #include "contact/tube_pair_setup.hpp"
 #include "contact/tube_pair_static.hpp"
 #include "core/dynamics/schemes.hpp"
+#include "core/exec/execution_space.hpp"
+#include "core/solvers/krylov.hpp"
 #include "kernels/shell/shell_dynamics.hpp"
 #include "kernels/shell/shell_mass.hpp"
 
@@ -95,11 +97,6 @@ double max_abs(const Vector& x) {
   return m;
 }
 
-double norm2(const Vector& x) {
-  double s = 0.0;
-  for (std::size_t k = 0; k < x.size(); ++k) s += x(k) * x(k);
-  return std::sqrt(s);
-}
 
 }  // namespace
 
@@ -142,7 +139,7 @@ DissipationResult check_dissipation(const DissipationSpec& spec) {
   for (int trial = 0; trial < spec.tangent_trials; ++trial) {
     Vector x("x", n), cx("Cx", n), fp("fp", n), fm("fm", n), vp("vp", n), vm("vm", n);
     for (std::size_t k = 0; k < n; ++k) x(k) = u(rng);
-    const double h = 1e-6 * V.norm() / norm2(x);
+    const double h = 1e-6 * V.norm() / solvers::blas::norm2<exec::Serial>(x);
     for (std::size_t k = 0; k < n; ++k) {
       vp(k) = v(k) + h * x(k);
       vm(k) = v(k) - h * x(k);

@@ -7,6 +7,8 @@
 #include <memory>
 #include <sstream>
 
+#include "core/exec/execution_space.hpp"
+#include "core/solvers/krylov.hpp"
 #include "core/solvers/linear_operator.hpp"
 #include "core/solvers/preconditioners.hpp"
 #include "core/solvers/sparse_direct.hpp"
@@ -17,11 +19,8 @@ namespace {
 
 using Vector = TubePairSystem::Vector;
 
-double norm2(const Vector& v) {
-  double s = 0.0;
-  for (std::size_t i = 0; i < v.size(); ++i) s += v(i) * v(i);
-  return std::sqrt(s);
-}
+/// The Euclidean norm, summed serially in index order (the Newton tests' values reproducible).
+double norm2(const Vector& v) { return solvers::blas::norm2<exec::Serial>(v); }
 
 /// K du = b by CHOLMOD, LU where K is not positive definite. False if both fail or du is not
 /// finite.

@@ -250,9 +250,10 @@ void check_gap_gradient_fd(const Vec3& ys, const Face& face, bool boundary = fal
   EXPECT_LT(std::sqrt(err), 1e-6 * std::sqrt(norm));
 }
 
-TEST(NarrowPhase, GapLinearizationMatchesFiniteDifferences) {
-  // A warped (non-planar) bilinear quad and a curved tri6 (mid-side nodes lifted off the plane),
-  // with contactor points open (g > 0) and penetrating (g < 0).
+/// A warped (non-planar) bilinear quad and a curved tri6 (mid-side nodes lifted off the plane),
+/// each with a contactor point open (g > 0) and one penetrating (g < 0): check(point, face).
+template <class Check>
+void on_curved_faces(Check check) {
   const Plane P;
   Face q = flat_quad(P, 1.0);
   q.y.col(2) += 0.25 * P.n;
@@ -263,9 +264,13 @@ TEST(NarrowPhase, GapLinearizationMatchesFiniteDifferences) {
   t.y.col(4) += 0.15 * P.n;
   t.y.col(5) -= 0.1 * P.n;
   for (double h : {0.3, -0.05}) {
-    check_gap_gradient_fd(P.at(0.8, 0.5) + h * P.n, q);
-    check_gap_gradient_fd(P.at(0.7, 0.6) + h * P.n, t);
+    check(P.at(0.8, 0.5) + h * P.n, q);
+    check(P.at(0.7, 0.6) + h * P.n, t);
   }
+}
+
+TEST(NarrowPhase, GapLinearizationMatchesFiniteDifferences) {
+  on_curved_faces([](const Vec3& ys, const Face& f) { check_gap_gradient_fd(ys, f); });
 }
 
 // The projection's first variation and the gap's second (gap_second_variation) against central
@@ -314,19 +319,7 @@ void check_second_variation_fd(const Vec3& ys, const Face& face) {
 }
 
 TEST(NarrowPhase, ProjectionAndGapSecondVariationMatchFiniteDifferences) {
-  const Plane P;
-  Face q = flat_quad(P, 1.0);
-  q.y.col(2) += 0.25 * P.n;
-  q.y.col(0) -= 0.1 * P.n;
-  Face t = flat_tri6(P);
-  t.sign = -1.0;
-  t.y.col(3) += 0.2 * P.n;
-  t.y.col(4) += 0.15 * P.n;
-  t.y.col(5) -= 0.1 * P.n;
-  for (double h : {0.3, -0.05}) {
-    check_second_variation_fd(P.at(0.8, 0.5) + h * P.n, q);
-    check_second_variation_fd(P.at(0.7, 0.6) + h * P.n, t);
-  }
+  on_curved_faces(check_second_variation_fd);
 }
 
 TEST(NarrowPhase, GapLinearizationThroughSurfaces) {
