@@ -6,6 +6,8 @@ add_executable(ctrfe
   plot_command.cpp
   verify_command.cpp
   shell_checkpoint.cpp
+  exit_status.cpp
+  interrupt.cpp
 )
 target_link_libraries(ctrfe PRIVATE ctrfe_verification ctrfe_io ctrfe_core CLI11::CLI11 ctrfe_warnings)
 # The plotter script and the interpreter that has matplotlib and h5py; the script is looked up

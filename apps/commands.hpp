@@ -1,8 +1,10 @@
 // SPDX-License-Identifier: MIT
 #pragma once
 /// @file commands.hpp
-/// The `ctrfe` subcommands. Each returns the process exit code: 0 success, 1 a run that failed
-/// (solver, file system), 2 bad input (scene file, command line).
+/// The `ctrfe` subcommands. Each returns the process exit code of a success (or of a verification
+/// check that failed: 1) and throws on every failure; main() maps the error onto the exit-code
+/// convention of apps/exit_status.hpp (0 success, 1 model or solver failure, 2 bad input, 3 I/O
+/// failure, 128 + signal when interrupted).
 
 #include <string>
 #include <vector>
@@ -24,6 +26,8 @@ struct RunOptions {
   bool resume = false;
   /// Shell runs: wall seconds between checkpoints (0: none).
   double checkpoint_every_s = 30.0;
+  /// --checkpoint-every was given (refused for kinematic runs, which keep no checkpoint).
+  bool checkpoint_every_requested = false;
   /// Shell runs: stop after this many steps with a checkpoint (< 0: run to the end).
   long stop_after_steps = -1;
 };
@@ -44,10 +48,13 @@ int verify_command(const VerifyOptions& options);
 /// Runs the given verification scenes (the common part of `verify` and `run` on such a scene).
 int run_verification_scenes(const std::vector<std::string>& files, const VerifyOptions& options);
 int validate_command(const std::string& scene_path, const std::vector<Override>& overrides);
-/// Renders the twist-curve PNG of a results file; "" -> beside it with extension .png.
+/// Renders the twist-curve PNG of a results file; "" -> beside it with extension .png; a folder ->
+/// into it, named after the results file.
 int plot_command(const std::string& results_path, const std::string& png_path);
 
-/// Runs the plotter script; returns its exit status (0 = written).
-int render_plot(const std::string& results_path, const std::string& png_path);
+/// Runs the plotter script and writes the PNG it renders through the safe writer
+/// (io/safe_output.hpp). Throws OutputWriteError when the plotter fails, OutputPathError or
+/// OutputWriteError when the PNG cannot be written.
+void render_plot(const std::string& results_path, const std::string& png_path);
 
 }  // namespace ctrfe::app

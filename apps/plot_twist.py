@@ -2,7 +2,11 @@
 # SPDX-License-Identifier: MIT
 """Twist curve of a ctrfe results file: alpha(L) against the motor input alpha_m, per sweep.
 
-Usage: plot_twist.py RESULTS.h5 -o OUT.png
+Usage: plot_twist.py RESULTS.h5 > OUT.png
+
+The PNG goes to standard output and nowhere else: `ctrfe plot` and `ctrfe run` read it and write
+it through ctrfe's one safe writer (io/safe_output.hpp: no link followed, no device replaced, the
+file complete or absent), so this script opens no file for writing.
 
 Left panel: the relative distal twist alpha(L) [deg] against alpha_m [deg] for the CW and CCW sweeps
 (the paper's Fig. 2 and 7-9), snaps marked, the identity alpha(L) = alpha_m for reference, and the
@@ -11,8 +15,8 @@ The file layout is described in docs/results.md. Prints the path of the PNG it w
 """
 
 import argparse
+import io
 import math
-import os
 import sys
 
 import matplotlib
@@ -171,7 +175,8 @@ def draw_series_panel(ax, series):
     ax.set_title("time series")
 
 
-def plot(data, out_path):
+def plot(data, out):
+    """Renders the figure as PNG bytes into the binary stream `out`."""
     series = data.get("series", {})
     dynamic = all(k in series and len(series[k]) > 1
                   for k in ("time", "lag_deg", "newton_iterations", "cuts"))
@@ -186,30 +191,31 @@ def plot(data, out_path):
     draw_tip_panel(ax_tip, data)
     fig.suptitle(f"{data['scene_name']} ({data['fidelity']})")
     fig.tight_layout()
-    directory = os.path.dirname(out_path)
-    if directory:
-        os.makedirs(directory, exist_ok=True)
-    fig.savefig(out_path, dpi=150)
+    fig.savefig(out, format="png", dpi=150)
     plt.close(fig)
 
 
 def main(argv):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("results", help="results file written by ctrfe (HDF5)")
-    parser.add_argument("-o", "--output", help="PNG to write (default: RESULTS with .png)")
     args = parser.parse_args(argv)
-    out_path = args.output or os.path.splitext(args.results)[0] + ".png"
+    if sys.stdout.isatty():
+        print("plot_twist.py: the PNG goes to standard output; redirect it, or use `ctrfe plot`",
+              file=sys.stderr)
+        return 2
     try:
         data = read_results(args.results)
     except ResultsError as error:
         print(f"plot_twist.py: cannot read {args.results}: {error}", file=sys.stderr)
         return 2
+    image = io.BytesIO()
+    plot(data, image)
     try:
-        plot(data, out_path)
+        sys.stdout.buffer.write(image.getvalue())
+        sys.stdout.buffer.flush()
     except OSError as error:
-        print(f"plot_twist.py: cannot write {out_path}: {error}", file=sys.stderr)
+        print(f"plot_twist.py: cannot write the PNG: {error}", file=sys.stderr)
         return 1
-    print(f"plot: {out_path}")
     return 0
 
 

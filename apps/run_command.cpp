@@ -7,17 +7,24 @@
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <memory>
 #include <numbers>
+#include <optional>
 #include <sstream>
 
 #include "apps/commands.hpp"
+#include "apps/exit_status.hpp"
+#include "apps/interrupt.hpp"
 #include "apps/json_text.hpp"
 #include "apps/shell_checkpoint.hpp"
 #include "core/exec/execution_space.hpp"
 #include "core/exec/profiling.hpp"
+#include "core/kinematic/branch_tracer.hpp"
 #include "core/kinematic/kinematic_solver.hpp"
 #include "core/kinematic/two_tube_scalar.hpp"
+#include "io/input_file.hpp"
 #include "io/results_writer.hpp"
+#include "io/safe_output.hpp"
 #include "io/verification_scene.hpp"
 #include "io/xdmf_writer.hpp"
 #include "kernels/shell/shell_run.hpp"
@@ -77,10 +84,18 @@ void print_sweeps(const RunResult& r) {
 class ShellProgressPrinter {
  public:
   void operator()(const kernels::ShellProgress& p) {
+    if (!started_) {
+      // The rate is measured from the first step this process ran: after a resume, the time
+      // already simulated was not computed in this process's elapsed time.
+      started_ = true;
+      t0_ = p.time;
+      e0_ = p.elapsed_s;
+    }
     const bool last = p.time >= p.end_time - 1e-12;
     if (p.step > 0 && !last && p.elapsed_s - last_print_ < 1.0) return;
     last_print_ = p.elapsed_s;
-    const double eta = p.time > 0.0 ? p.elapsed_s * (p.end_time - p.time) / p.time : 0.0;
+    const double done = p.time - t0_;
+    const double eta = done > 0.0 ? (p.elapsed_s - e0_) * (p.end_time - p.time) / done : 0.0;
     std::fprintf(stderr,
                  "[shell] step %ld/%ld  t %.4f/%.4f s  alpha_m %.2f deg  alpha_L %.2f deg  "
                  "Newton %d  Krylov %ld  cuts %d  elapsed %.1f s  ETA %.1f s\n",
@@ -89,6 +104,8 @@ class ShellProgressPrinter {
   }
 
  private:
+  bool started_ = false;
+  double t0_ = 0.0, e0_ = 0.0;
   double last_print_ = -1.0;
 };
 
@@ -101,6 +118,129 @@ double max_lag_deg(const RunResult& r) {
       return m;
     }
   return std::nan("");
+}
+
+/// Every file a run writes, checked before it starts and claimed for its whole length.
+struct RunOutputs {
+  std::string results, xdmf, png, checkpoint;  ///< png, checkpoint: "" when not written
+  std::vector<std::unique_ptr<OutputLock>> locks;
+};
+
+RunOutputs plan_outputs(const RunOptions& o, const Scene& scene) {
+  RunOutputs out;
+  const bool own_path = !o.out.empty();
+  const PathOrigin origin = own_path ? PathOrigin::command_line : PathOrigin::scene;
+  const std::string key = own_path ? "--out" : "output.file";
+  out.results = own_path ? o.out : scene.output.file;
+  out.xdmf = std::filesystem::path(out.results).replace_extension(".xdmf").string();
+  if (o.plot)
+    out.png = own_path ? std::filesystem::path(o.out).replace_extension(".png").string()
+                       : scene.output.plot;
+  if (scene.fidelity == Fidelity::shell) out.checkpoint = checkpoint_path(out.results);
+
+  check_output_path(out.results, key, origin);
+  check_output_path(out.xdmf, key + " (its XDMF file)", origin);
+  if (!out.checkpoint.empty()) check_output_path(out.checkpoint, key + " (its checkpoint)", origin);
+  if (!out.png.empty())
+    check_output_path(out.png, own_path ? "--out (its plot)" : "output.plot", origin);
+  // No output may be the scene file or another output (a results file written over its plot).
+  const auto same = [](const std::string& a, const std::string& b) {
+    std::error_code ec;
+    return std::filesystem::weakly_canonical(a, ec) == std::filesystem::weakly_canonical(b, ec);
+  };
+  const std::vector<std::string> all{out.results, out.xdmf, out.png, out.checkpoint};
+  for (std::size_t i = 0; i < all.size(); ++i) {
+    if (all[i].empty()) continue;
+    if (same(all[i], o.scene_path))
+      throw OutputPathError(all[i], key, "is the scene file itself; results go elsewhere");
+    for (std::size_t j = i + 1; j < all.size(); ++j)
+      if (!all[j].empty() && same(all[i], all[j]))
+        throw OutputPathError(all[j], key, "is also where " + all[i] + " goes");
+  }
+  for (const std::string& path : all) {
+    if (path.empty()) continue;
+    out.locks.push_back(std::make_unique<OutputLock>(path));
+    for (const std::string& stale : out.locks.back()->removed())
+      std::fprintf(stderr, "removed %s, left by a run that was killed while writing %s\n",
+                   stale.c_str(), path.c_str());
+  }
+  return out;
+}
+
+void refuse_shell_only_options(const RunOptions& o, const Scene& scene) {
+  if (scene.fidelity == Fidelity::shell) return;
+  const char* option = o.resume                       ? "--resume"
+                       : o.stop_after_steps >= 0      ? "--stop-after"
+                       : o.checkpoint_every_requested ? "--checkpoint-every"
+                                                      : nullptr;
+  if (option)
+    throw UsageError(option, std::string("applies to shell runs only; ") + o.scene_path +
+                                 " runs at fidelity " + to_string(scene.fidelity) +
+                                 " (a kinematic run is short and keeps no checkpoint)");
+}
+
+/// The shell run with its progress, checkpoints and resume; nothing when it stopped early as
+/// --stop-after asked (its checkpoint written).
+std::optional<RunResult> run_shell_fidelity(const RunOptions& o, const Scene& scene,
+                                            const RunOutputs& out) {
+  const std::string& checkpoint = out.checkpoint;
+  kernels::ShellRunControl control;
+  control.progress = ShellProgressPrinter{};
+  // A checkpoint at every --checkpoint-every seconds (0: none), and always where the run stops
+  // early (--stop-after, or a signal), so that --resume can go on from there.
+  control.checkpoint_every_s = o.checkpoint_every_s > 0.0 ? o.checkpoint_every_s : 1e300;
+  control.checkpoint = [&checkpoint](const kernels::ShellCheckpoint& c) {
+    if (const auto where = first_non_finite(c.partial))
+      throw ModelFailure("the run produced a non-finite value at " + *where +
+                         " (t " + std::to_string(c.time) + " s); no checkpoint written");
+    save_shell_checkpoint(checkpoint, c);
+    std::fprintf(stderr, "[shell] checkpoint at t %.4f s: %s\n", c.time, checkpoint.c_str());
+  };
+  control.cancelled = [] { return interrupt_signal() != 0; };
+  kernels::ShellCheckpoint from;
+  if (o.resume) {
+    if (!std::filesystem::exists(checkpoint))
+      throw UsageError("--resume", "no checkpoint " + checkpoint + " for " + o.scene_path +
+                                       " (a shell run writes one every --checkpoint-every "
+                                       "seconds and where it stops early)");
+    try {
+      from = load_shell_checkpoint(checkpoint);
+    } catch (const InputFileError&) {
+      throw;
+    } catch (const std::exception& e) {
+      throw InputFileError(checkpoint, std::string("--resume: ") + e.what());
+    }
+    if (from.scene_text != scene.resolved_text)
+      throw UsageError("--resume", checkpoint + " is a checkpoint of another scene (or other "
+                                                "--set overrides) than " + o.scene_path);
+    std::fprintf(stderr, "[shell] resuming from %s at t %.4f s (step %ld)\n", checkpoint.c_str(),
+                 from.time, from.steps);
+    control.resume = &from;
+  }
+  bool stopped = false;
+  control.stop_after_steps = o.stop_after_steps;
+  control.stopped = &stopped;
+  RunResult result;
+  try {
+    result = kernels::run_shell(scene, control);
+  } catch (const kernels::ShellRunError& e) {
+    std::string message = std::string(e.what()) + "; no results written";
+    if (std::filesystem::exists(checkpoint)) message += "; the last checkpoint is " + checkpoint;
+    throw ModelFailure(message);
+  }
+  if (stopped) {
+    const std::string where = "stopped after step " +
+                              std::to_string(result.time_series.empty()
+                                                 ? 0
+                                                 : long(result.time_series.front().values.size()) -
+                                                       1) +
+                              "; checkpoint " + checkpoint +
+                              " (its partial results are readable); go on with --resume";
+    throw_if_interrupted(where.c_str());
+    std::printf("%s\n", where.c_str());
+    return std::nullopt;
+  }
+  return result;
 }
 
 }  // namespace
@@ -122,25 +262,19 @@ int run_command(const RunOptions& o) {
     exec::profiling::ScopedRegion phase("load");
     scene = load_scene(o.scene_path, overrides);
   }
-  if (scene.fidelity == Fidelity::rod) {
-    std::cerr << "error: " << o.scene_path << ": scene.fidelity: \"" << to_string(scene.fidelity)
-              << "\" is not available in this version of ctrfe; available: \"kinematic\", "
-                 "\"shell\"\n";
-    return 2;
-  }
-  if (scene.fidelity == Fidelity::shell && scene.tubes.size() != 1) {
-    std::cerr << "error: " << o.scene_path << ": tubes: fidelity \"shell\" runs a single tube in "
-              << "this version (tubes interact only through contact, not yet available); the "
-                 "scene has "
-              << scene.tubes.size() << " tubes\n";
-    return 2;
-  }
+  if (scene.fidelity == Fidelity::rod)
+    throw SceneError(o.scene_path, "scene.fidelity",
+                     "\"rod\" is not available in this version of ctrfe; available: "
+                     "\"kinematic\", \"shell\"");
+  if (scene.fidelity == Fidelity::shell && scene.tubes.size() != 1)
+    throw SceneError(o.scene_path, "tubes",
+                     "fidelity \"shell\" runs a single tube in this version (tubes interact "
+                     "only through contact, not yet behind ctrfe run); the scene has " +
+                         std::to_string(scene.tubes.size()) + " tubes");
+  refuse_shell_only_options(o, scene);
+  const RunOutputs out = plan_outputs(o, scene);
+  install_interrupt_handlers();
   exec::initialize(o.threads);
-  const std::string results = o.out.empty() ? scene.output.file : o.out;
-  const std::string png = !o.plot ? ""
-                          : o.out.empty()
-                              ? scene.output.plot
-                              : std::filesystem::path(o.out).replace_extension(".png").string();
 
   std::printf("ctrfe %s: %s (%s), %d thread%s\n", CTRFE_VERSION, scene.name.c_str(),
               to_string(scene.fidelity), exec::concurrency(), exec::concurrency() == 1 ? "" : "s");
@@ -149,91 +283,42 @@ int run_command(const RunOptions& o) {
   {
     exec::profiling::ScopedRegion phase("solve");
     if (scene.fidelity == Fidelity::shell) {
-      const std::string checkpoint = checkpoint_path(results);
-      kernels::ShellRunControl control;
-      control.progress = ShellProgressPrinter{};
-      if (o.checkpoint_every_s > 0.0) {
-        control.checkpoint_every_s = o.checkpoint_every_s;
-        control.checkpoint = [&checkpoint](const kernels::ShellCheckpoint& c) {
-          save_shell_checkpoint(checkpoint, c);
-          std::fprintf(stderr, "[shell] checkpoint at t %.4f s: %s\n", c.time, checkpoint.c_str());
-        };
-      }
-      kernels::ShellCheckpoint from;
-      if (o.resume) {
-        if (!std::filesystem::exists(checkpoint)) {
-          std::cerr << "error: --resume: no checkpoint " << checkpoint << " for " << o.scene_path
-                    << " (a shell run writes one every --checkpoint-every seconds)\n";
-          return 2;
-        }
-        try {
-          from = load_shell_checkpoint(checkpoint);
-        } catch (const std::exception& e) {
-          std::cerr << "error: --resume: " << e.what() << "\n";
-          return 2;
-        }
-        if (from.scene_text != scene.resolved_text) {
-          std::cerr << "error: --resume: " << checkpoint << " is a checkpoint of another scene "
-                    << "(or other --set overrides) than " << o.scene_path << "\n";
-          return 2;
-        }
-        std::fprintf(stderr, "[shell] resuming from %s at t %.4f s (step %ld)\n",
-                     checkpoint.c_str(), from.time, from.steps);
-        control.resume = &from;
-      }
-      bool stopped = false;
-      control.stop_after_steps = o.stop_after_steps;
-      control.stopped = &stopped;
-      if (o.stop_after_steps >= 0 && !control.checkpoint) {
-        control.checkpoint = [&checkpoint](const kernels::ShellCheckpoint& c) {
-          save_shell_checkpoint(checkpoint, c);
-        };
-        control.checkpoint_every_s = 1e300;  // only the stop's
-      }
-      try {
-        result = kernels::run_shell(scene, control);
-      } catch (const kernels::ShellRunError& e) {
-        std::cerr << "error: " << o.scene_path
-                  << ": the shell run failed, no results written: " << e.what() << "\n";
-        if (std::filesystem::exists(checkpoint))
-          std::cerr << "the last checkpoint is " << checkpoint << "\n";
-        return 1;
-      }
-      if (stopped) {
-        std::printf(
-            "stopped after %ld steps as asked; checkpoint %s (its partial results are "
-            "readable); go on with --resume\n",
-            o.stop_after_steps, checkpoint.c_str());
-        return 0;
-      }
+      std::optional<RunResult> finished = run_shell_fidelity(o, scene, out);
+      if (!finished) return exit_success;  // --stop-after: the checkpoint is written
+      result = std::move(*finished);
     } else {
-      result = kinematic::run_kinematic(scene);
+      try {
+        result = kinematic::run_kinematic(scene, [] { return interrupt_signal() != 0; });
+      } catch (const kinematic::SweepCancelled&) {
+        throw_if_interrupted("the kinematic run stopped between two states; nothing written");
+        throw;
+      }
     }
   }
+  if (const auto where = first_non_finite(result))
+    throw ModelFailure("the run produced a non-finite value at " + *where +
+                       "; no results written (a sign of a scene the model cannot resolve)");
   if (o.profile) collect_profile(result);
-  write_results(results, result);
-  if (scene.fidelity == Fidelity::shell) {
+  write_results(out.results, result);
+  if (!out.checkpoint.empty()) {
     // The complete results replace the checkpoint.
     std::error_code ignored;
-    std::filesystem::remove(checkpoint_path(results), ignored);
+    std::filesystem::remove(out.checkpoint, ignored);
   }
-  const std::string xdmf = std::filesystem::path(results).replace_extension(".xdmf").string();
-  write_backbones_xdmf(xdmf, results, result);
+  write_backbones_xdmf(out.xdmf, out.results, result);
   print_sweeps(result);
   if (!result.time_series.empty())
     std::printf("time series: %zu states, largest lag of the distal section %.3e deg\n",
                 result.time_series.front().values.size(), max_lag_deg(result));
-  std::printf("results: %s\nParaView backbones: %s\n", results.c_str(), xdmf.c_str());
-  if (!png.empty()) {
-    if (render_plot(results, png) != 0) {
-      std::cerr << "error: the plot " << png << " could not be rendered (the results file "
-                << results << " is complete)\n";
-      return 1;
-    }
+  std::printf("results: %s\nParaView backbones: %s\n", out.results.c_str(), out.xdmf.c_str());
+  if (!out.png.empty()) {
+    render_plot(out.results, out.png);
+    std::printf("plot: %s\n", out.png.c_str());
   }
   if (o.profile) print_profile(result);
-  if (o.json) std::printf("%s\n", json_summary(result, results, png).c_str());
-  return 0;
+  throw_if_interrupted(("the run completed; results " + out.results).c_str());
+  if (o.json) std::printf("%s\n", json_summary(result, out.results, out.png).c_str());
+  return exit_success;
 }
 
 int validate_command(const std::string& scene_path, const std::vector<Override>& overrides) {

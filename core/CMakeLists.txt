@@ -4,6 +4,7 @@ add_library(ctrfe_core
   exec/execution_space.cpp
   exec/profiling.cpp
   model/run_result.cpp
+  model/run_estimate.cpp
   kinematic/tube_set.cpp
   kinematic/twist_bvp.cpp
   kinematic/branch_tracer.cpp

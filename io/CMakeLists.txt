@@ -5,6 +5,8 @@ add_library(ctrfe_io
   results_writer.cpp
   xdmf_writer.cpp
   verification_scene.cpp
+  safe_output.cpp
+  input_file.cpp
 )
 target_link_libraries(ctrfe_io PUBLIC ctrfe_core
                                PRIVATE tomlplusplus::tomlplusplus ${HDF5_C_LIBRARIES} ctrfe_warnings)

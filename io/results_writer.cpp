@@ -9,6 +9,7 @@
 #include <hdf5.h>
 
 #include <array>
+#include <atomic>
 #include <cstddef>
 #include <cstdint>
 #include <ctime>
@@ -20,6 +21,9 @@
 #include <system_error>
 #include <utility>
 #include <vector>
+
+#include "io/input_file.hpp"
+#include "io/safe_output.hpp"
 
 namespace ctrfe {
 namespace {
@@ -414,16 +418,23 @@ void write_time_series(hid_t file, const RunResult& result) {
 }
 
 /// Writes the whole file at `path` (truncating what is there) and closes it.
-void write_file(const std::filesystem::path& path, const RunResult& result,
-                const ResumeData* resume = nullptr) {
-  Handle file = own(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose,
-                    "H5Fcreate", Target{H5I_INVALID_HID, path.string()});
+/// The file's bytes, built in memory (HDF5's core driver without a backing store) so that the
+/// one safe writer (io/safe_output.hpp) puts them on disk. Each image gets its own name: the
+/// library refuses to create a name it has open.
+std::string file_image(const RunResult& result, const ResumeData* resume = nullptr) {
+  static std::atomic<long> images{0};
+  const std::string name = "ctrfe-image-" + std::to_string(images++);
+  const Target target{H5I_INVALID_HID, "the file's image in memory"};
+  Handle access = own(H5Pcreate(H5P_FILE_ACCESS), H5Pclose, "H5Pcreate", target);
+  check(H5Pset_fapl_core(access.get(), 1 << 20, /*backing_store=*/0), "H5Pset_fapl_core", target);
+  Handle file = own(H5Fcreate(name.c_str(), H5F_ACC_EXCL, H5P_DEFAULT, access.get()), H5Fclose,
+                    "H5Fcreate", target);
   if (resume) {
     // The resume data first: a file with /checkpoint is a checkpoint whatever else it holds.
     Handle group = create_ordered_group(file.get(), "checkpoint");
     write_strings(group.get(), "scene", {resume->scene_text}, {});
     Handle arrays = create_ordered_group(group.get(), "arrays");
-    for (const auto& [name, values] : resume->arrays) write_doubles(arrays.get(), name, values);
+    for (const auto& [key, values] : resume->arrays) write_doubles(arrays.get(), key, values);
   }
   write_root_attributes(file.get(), result);
   write_strings(file.get(), "scene", {result.scene_text}, {});
@@ -432,7 +443,14 @@ void write_file(const std::filesystem::path& path, const RunResult& result,
   write_backbones(file.get(), result);
   write_profile(file.get(), result);
   write_time_series(file.get(), result);
-  check(file.close(), "H5Fclose", Target{H5I_INVALID_HID, path.string()});
+  check(H5Fflush(file.get(), H5F_SCOPE_GLOBAL), "H5Fflush", target);
+  const ssize_t size = H5Fget_file_image(file.get(), nullptr, 0);
+  if (size < 0) fail("H5Fget_file_image", target);
+  std::string bytes(static_cast<std::size_t>(size), '\0');
+  if (H5Fget_file_image(file.get(), bytes.data(), bytes.size()) != size)
+    fail("H5Fget_file_image", target);
+  check(file.close(), "H5Fclose", target);
+  return bytes;
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -702,6 +720,7 @@ std::vector<SeriesColumn> read_time_series(hid_t file) {
 }
 
 RunResult read_file(const std::string& path) {
+  require_regular_file(path);  // H5Fopen would block on a FIFO
   Handle file = own(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose, "H5Fopen",
                     Target{H5I_INVALID_HID, path});
   check_format(file.get());
@@ -715,26 +734,17 @@ RunResult read_file(const std::string& path) {
   return result;
 }
 
-void create_parent_directories(const std::filesystem::path& path) {
-  const std::filesystem::path parent = path.parent_path();
-  if (!parent.empty()) std::filesystem::create_directories(parent);
-}
-
 }  // namespace
 
 void write_results(const std::string& path, const RunResult& result) {
   const SilenceHdf5Errors silence;
-  const std::filesystem::path target(path);
-  const std::filesystem::path partial(path + ".partial");
+  std::string bytes;
   try {
-    create_parent_directories(target);
-    write_file(partial, result);
-    std::filesystem::rename(partial, target);
-  } catch (const std::exception& error) {
-    std::error_code ignored;
-    std::filesystem::remove(partial, ignored);
+    bytes = file_image(result);
+  } catch (const ObjectError& error) {
     throw std::runtime_error("write_results: cannot write '" + path + "': " + error.what());
   }
+  write_file_atomically(path, bytes);
 }
 
 const std::vector<double>& ResumeData::at(const std::string& name) const {
@@ -745,17 +755,13 @@ const std::vector<double>& ResumeData::at(const std::string& name) const {
 
 void write_checkpoint(const std::string& path, const RunResult& partial, const ResumeData& resume) {
   const SilenceHdf5Errors silence;
-  const std::filesystem::path target(path);
-  const std::filesystem::path temporary(path + ".partial");
+  std::string bytes;
   try {
-    create_parent_directories(target);
-    write_file(temporary, partial, &resume);
-    std::filesystem::rename(temporary, target);
-  } catch (const std::exception& error) {
-    std::error_code ignored;
-    std::filesystem::remove(temporary, ignored);
+    bytes = file_image(partial, &resume);
+  } catch (const ObjectError& error) {
     throw std::runtime_error("write_checkpoint: cannot write '" + path + "': " + error.what());
   }
+  write_file_atomically(path, bytes);
 }
 
 std::pair<RunResult, ResumeData> read_checkpoint(const std::string& path) {

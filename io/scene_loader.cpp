@@ -13,10 +13,8 @@
 #include <cctype>
 #include <cstdint>
 #include <filesystem>
-#include <fstream>
 #include <initializer_list>
 #include <iomanip>
-#include <iterator>
 #include <limits>
 #include <map>
 #include <numbers>
@@ -25,6 +23,8 @@
 #include <string_view>
 #include <utility>
 
+#include "core/model/run_estimate.hpp"
+#include "io/input_file.hpp"
 #include "io/scene_table.hpp"
 
 namespace ctrfe {
@@ -295,9 +295,11 @@ Material read_material(const Section& s, const std::string& name) {
   s.allow_only({"youngs_modulus", "poisson_ratio", "density"});
   Material m;
   m.name = name;
-  m.youngs_modulus = s.number("youngs_modulus", positive);
+  // Ranges wide enough for any engineering solid (rubber to diamond, aerogel to osmium) and narrow
+  // enough that stiffnesses and masses of a tube stay far from overflow and underflow.
+  m.youngs_modulus = s.number("youngs_modulus", closed_interval(1e-3, 1e7));
   m.poisson_ratio = s.number("poisson_ratio", open_interval(-1.0, 0.5));
-  m.density = s.number("density", positive);
+  m.density = s.number("density", closed_interval(1e-12, 1e-7));
   return m;
 }
 
@@ -327,39 +329,55 @@ Material lookup_material(const Section& s, const MaterialMap& materials) {
   return found->second;
 }
 
-Segment read_segment(const Section& s) {
+Segment read_segment(const Section& s, double outer_diameter) {
   s.allow_only({"kind", "length", "radius"});
   Segment seg;
   seg.kind = s.choice("kind", {"straight", "curved"}) == "curved" ? SegmentKind::curved
                                                                   : SegmentKind::straight;
-  seg.length = s.number("length", positive);
+  seg.length = s.number("length", closed_interval(1e-3, 1e4));
   if (seg.kind == SegmentKind::curved) {
-    seg.radius = s.number("radius", positive);
+    seg.radius = s.number("radius", left_open_interval(0.0, 1e7));
+    // The inside of the bend, at radius - OD/2, must exist: a smaller radius folds the wall.
+    if (!(seg.radius > outer_diameter / 2.0)) {
+      s.fail("radius", "must be > outer_diameter/2 = " + format_number(outer_diameter / 2.0) +
+                           " mm (the inside of the bend folds otherwise; got " +
+                           format_number(seg.radius) + ")");
+    }
+    // A planar arc longer than its circle overlaps itself.
+    if (seg.length / seg.radius > 2.0 * std::numbers::pi) {
+      s.fail("length", "a curved segment may turn at most one full circle: length / radius must "
+                       "be <= 2 pi (got " +
+                           format_number(seg.length) + " / " + format_number(seg.radius) + " = " +
+                           format_number(seg.length / seg.radius) + ")");
+    }
   } else if (s.find("radius") != nullptr) {
     s.fail("radius", "not allowed on a straight segment (only kind = \"curved\" has a radius)");
   }
   return seg;
 }
 
-std::vector<Segment> read_segments(const Section& tube) {
+std::vector<Segment> read_segments(const Section& tube, double outer_diameter) {
   const std::vector<Section> entries = tube.tables("segments");
   if (entries.empty()) {
     tube.fail("segments",
               "needs at least one segment, e.g. [ { kind = \"straight\", length = 10 } ]");
   }
   std::vector<Segment> segments;
-  for (const auto& entry : entries) segments.push_back(read_segment(entry));
+  for (const auto& entry : entries) segments.push_back(read_segment(entry, outer_diameter));
   return segments;
 }
 
-/// The wall bound depends on the tube's own OD, so it has its own message.
+/// The wall bound depends on the tube's own OD, so it has its own message. Thinner than OD/200 the
+/// tube is a membrane no shell or rod of ctrfe's models resolves.
 double read_wall(const Section& s, double outer_diameter) {
-  const std::string allowed = "> 0 and < outer_diameter/2 = " + format_number(outer_diameter / 2.0);
+  const double thinnest = outer_diameter / 200.0;
+  const std::string allowed = ">= outer_diameter/200 = " + format_number(thinnest) +
+                              " and < outer_diameter/2 = " + format_number(outer_diameter / 2.0);
   if (s.find("wall") == nullptr) {
     s.fail("wall", "missing required key; expected a number " + allowed + " mm");
   }
   const double wall = s.number("wall", any_finite);
-  if (!(wall > 0.0 && wall < outer_diameter / 2.0)) {
+  if (!(wall >= thinnest && wall < outer_diameter / 2.0)) {
     s.fail("wall", "must be " + allowed + " mm (got " + format_number(wall) + ")");
   }
   return wall;
@@ -382,12 +400,13 @@ Tube read_tube(const Section& s, const MaterialMap& materials) {
   if (!is_bare_name(tube.name)) {
     s.fail("name", "must be a non-empty string of [A-Za-z0-9_-]+ (got " + quote(tube.name) + ")");
   }
-  tube.outer_diameter = s.number("outer_diameter", positive);
+  tube.outer_diameter = s.number("outer_diameter", closed_interval(0.01, 100.0));
   tube.wall = read_wall(s, tube.outer_diameter);
   tube.material = lookup_material(s, materials);
   tube.base_position = s.number("base_position", closed_interval(-10000.0, 10000.0), 0.0);
-  tube.base_rotation = s.number("base_rotation_deg", any_finite, 0.0) * std::numbers::pi / 180.0;
-  tube.segments = read_segments(s);
+  tube.base_rotation =
+      s.number("base_rotation_deg", closed_interval(-3600.0, 3600.0), 0.0) * std::numbers::pi / 180.0;
+  tube.segments = read_segments(s, tube.outer_diameter);
   check_tip_beyond_front_plate(s, tube);
   return tube;
 }
@@ -445,8 +464,8 @@ std::size_t select_actuated_tube(const Section& s, const std::vector<Tube>& tube
 
 void read_sweep_range(const Section& s, ActuationSweep& sweep) {
   const ActuationSweep defaults;
-  sweep.from_deg = s.number("from_deg", any_finite, defaults.from_deg);
-  sweep.to_deg = s.number("to_deg", any_finite, defaults.to_deg);
+  sweep.from_deg = s.number("from_deg", closed_interval(-3600.0, 3600.0), defaults.from_deg);
+  sweep.to_deg = s.number("to_deg", closed_interval(-3600.0, 3600.0), defaults.to_deg);
   const double span = sweep.to_deg - sweep.from_deg;
   if (!(span > 0.0)) {
     s.fail("to_deg", "must be > from_deg = " + format_number(sweep.from_deg) + " (got " +
@@ -501,8 +520,10 @@ KinematicOptions read_kinematic(const Section& s) {
   options.motor_relation = s.choice("motor_relation", {"derived", "paper"}, "derived") == "paper"
                                ? MotorRelation::paper
                                : MotorRelation::derived;
+  // Below 1e-3 rad the RK4 error (~h^4) is at round-off and the run only gets slower (1e-4 takes
+  // ten times 1e-3's time for robot C): the lower end bounds the work.
   options.max_phase_step =
-      s.number("max_phase_step", left_open_interval(0.0, 0.5), options.max_phase_step);
+      s.number("max_phase_step", closed_interval(1e-3, 0.5), options.max_phase_step);
   options.newton_tolerance =
       s.number("newton_tolerance", closed_interval(1e-15, 1e-3), options.newton_tolerance);
   options.max_newton_iterations =
@@ -548,21 +569,79 @@ ShellOptions read_shell(const Section& s) {
   return o;
 }
 
+/// A scene's output path is relative and stays inside the working directory (docs/scenes.md,
+/// [output]); --out on the command line may name any path. What lies on disk at the path is
+/// checked when a run starts (io/safe_output.hpp).
+void check_scene_path(const Section& s, std::string_view key, const std::string& path) {
+  if (path.empty()) s.fail(key, "must be a non-empty path (got \"\")");
+  const std::filesystem::path p(path);
+  if (p.is_absolute())
+    s.fail(key, "must be a relative path inside the working directory (got " + quote(path) +
+                    "); --out on the command line may name any path");
+  for (const auto& part : p)
+    if (part == "..")
+      s.fail(key, "may not climb out of the working directory with \"..\" (got " + quote(path) +
+                      "); --out on the command line may name any path");
+  if (!p.has_filename() || p.filename() == ".")
+    s.fail(key, "must name a file, not a folder (got " + quote(path) + ")");
+}
+
+RunLimits read_limits(const Section& s) {
+  s.allow_only({"max_states", "max_memory_mb", "max_output_mb"});
+  RunLimits l;  // its member initialisers are the documented defaults
+  l.max_states = double(s.integer("max_states", 1, 1'000'000'000, std::int64_t(l.max_states)));
+  l.max_memory_mb = s.number("max_memory_mb", closed_interval(1.0, 1e7), l.max_memory_mb);
+  l.max_output_mb = s.number("max_output_mb", closed_interval(1.0, 1e7), l.max_output_mb);
+  return l;
+}
+
+/// Refuses a scene whose run would exceed its limits, naming the key that drives the estimate.
+void check_limits(const Section& top, const Scene& scene) {
+  const RunEstimate e = estimate_run(scene);
+  const RunLimits& l = scene.limits;
+  const bool shell = scene.fidelity == Fidelity::shell;
+  constexpr double mib = 1024.0 * 1024.0;
+  if (e.states > l.max_states) {
+    top.fail("actuation.step_deg",
+             "the sweep gives ~" + format_number(e.states) + " " +
+                 (shell ? "time steps" : "states") + ", more than limits.max_states = " +
+                 format_number(l.max_states) + "; use a larger step_deg (>= " +
+                 format_number(scene.actuation.step_deg * e.states / l.max_states) +
+                 ") or raise limits.max_states");
+  }
+  const std::string drivers = shell ? "shell.n_circ and shell.element_length (" +
+                                          format_number(e.nodes) + " nodes)"
+                                    : "actuation.step_deg and kinematic.backbone_points";
+  const std::string key = shell ? "shell.element_length" : "actuation.step_deg";
+  if (e.memory_bytes / mib > l.max_memory_mb) {
+    top.fail(key, "the run needs ~" + format_number(std::round(e.memory_bytes / mib)) +
+                      " MiB of memory, more than limits.max_memory_mb = " +
+                      format_number(l.max_memory_mb) + "; coarsen " + drivers +
+                      " or raise limits.max_memory_mb");
+  }
+  if (e.output_bytes / mib > l.max_output_mb) {
+    top.fail(key, "the results would take ~" + format_number(std::round(e.output_bytes / mib)) +
+                      " MiB, more than limits.max_output_mb = " + format_number(l.max_output_mb) +
+                      "; coarsen " + drivers + " or raise limits.max_output_mb");
+  }
+}
+
 OutputOptions read_output(const Section& s, const std::string& scene_name) {
   s.allow_only({"file", "plot"});
   OutputOptions output;
   output.file = s.string("file", "results/" + scene_name + ".h5");
-  if (output.file.empty()) s.fail("file", "must be a non-empty path (got \"\")");
+  check_scene_path(s, "file", output.file);
   const std::string plot_default =
       std::filesystem::path(output.file).replace_extension(".png").string();
   output.plot = s.string("plot", plot_default);
-  if (output.plot.empty()) s.fail("plot", "must be a non-empty path (got \"\")");
+  check_scene_path(s, "plot", output.plot);
   return output;
 }
 
 Scene validate(const toml::table& root, const std::string& source) {
   const Section top(source, &root, "");
-  top.allow_only({"scene", "materials", "tubes", "actuation", "kinematic", "shell", "output"});
+  top.allow_only(
+      {"scene", "materials", "tubes", "actuation", "kinematic", "shell", "limits", "output"});
   Scene scene;
   scene.source = source;
   read_header(top.table("scene"), scene);
@@ -571,7 +650,9 @@ Scene validate(const toml::table& root, const std::string& source) {
   scene.actuation = read_actuation(top.table("actuation"), scene.tubes);
   scene.kinematic = read_kinematic(top.table("kinematic"));
   scene.shell = read_shell(top.table("shell"));
+  scene.limits = read_limits(top.table("limits"));
   scene.output = read_output(top.table("output"), scene.name);
+  check_limits(top, scene);
   return scene;
 }
 
@@ -746,14 +827,13 @@ toml::table parse_scene_table(const std::string& text, const std::string& source
 }
 
 std::string read_scene_file(const std::string& path) {
-  std::error_code ec;
-  std::ifstream in(path, std::ios::binary);
-  if (!in || std::filesystem::is_directory(path, ec)) {
-    throw SceneError(path, "", "cannot open scene file");
+  try {
+    return read_regular_file(path, k_max_scene_bytes);
+  } catch (const InputFileError& e) {
+    // The path is the file part of the SceneError; the rest of the message says why.
+    const std::string why = std::string(e.what()).substr(path.size() + 2);
+    throw SceneError(path, "", "cannot read scene file: " + why);
   }
-  const std::string text{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-  if (in.bad()) throw SceneError(path, "", "cannot open scene file");
-  return text;
 }
 
 Scene parse_scene(const std::string& text, const std::string& source,

@@ -7,6 +7,7 @@
 
 #include <toml++/toml.h>
 
+#include <cstddef>
 #include <string>
 #include <vector>
 
@@ -14,7 +15,11 @@
 
 namespace ctrfe {
 
-/// The file's text; SceneError "cannot open scene file" when it cannot be read.
+/// Scene files are a few kilobytes; anything past this is not one (docs/scenes.md).
+inline constexpr std::size_t k_max_scene_bytes = std::size_t(1) << 20;
+
+/// The file's text; SceneError "cannot read scene file: <why>" when it is not a regular file of at
+/// most k_max_scene_bytes that can be read (a FIFO or device is refused without waiting on it).
 std::string read_scene_file(const std::string& path);
 
 /// The parsed TOML with the overrides applied in order; `source` names it in messages.

@@ -2,10 +2,11 @@
 #include "io/xdmf_writer.hpp"
 
 #include <filesystem>
-#include <fstream>
 #include <map>
-#include <stdexcept>
+#include <sstream>
 #include <vector>
+
+#include "io/safe_output.hpp"
 
 namespace ctrfe {
 
@@ -48,31 +49,22 @@ void write_backbones_xdmf(const std::string& xdmf_path, const std::string& h5_pa
   for (std::size_t k = 0; k < result.backbones.size(); ++k)
     by_direction[result.backbones[k].direction].push_back(k);
 
-  const fs::path partial = target.string() + ".partial";
-  {
-    std::ofstream x(partial);
-    if (!x) throw std::runtime_error("cannot write '" + xdmf_path + "'");
-    x.precision(10);
-    x << "<?xml version=\"1.0\" ?>\n"
-      << "<!-- ctrfe " << result.version << ": backbones of scene '" << result.scene_name << "' ("
-      << result.fidelity << "); time = position along the sweep, grid names give "
-      << "alpha_m [deg] -->\n"
-      << "<Xdmf Version=\"2.0\">\n  <Domain>\n";
-    for (const auto& [direction, ks] : by_direction) {
-      x << "    <Grid Name=\"" << direction
-        << "\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
-      for (std::size_t i = 0; i < ks.size(); ++i)
-        write_grid(x, h5_name, ks[i], i, result.backbones[ks[i]]);
-      x << "    </Grid>\n";
-    }
-    x << "  </Domain>\n</Xdmf>\n";
-    if (!x.flush()) {
-      std::error_code ec;
-      fs::remove(partial, ec);
-      throw std::runtime_error("cannot write '" + xdmf_path + "'");
-    }
+  std::ostringstream x;
+  x.precision(10);
+  x << "<?xml version=\"1.0\" ?>\n"
+    << "<!-- ctrfe " << result.version << ": backbones of scene '" << result.scene_name << "' ("
+    << result.fidelity << "); time = position along the sweep, grid names give "
+    << "alpha_m [deg] -->\n"
+    << "<Xdmf Version=\"2.0\">\n  <Domain>\n";
+  for (const auto& [direction, ks] : by_direction) {
+    x << "    <Grid Name=\"" << direction
+      << "\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
+    for (std::size_t i = 0; i < ks.size(); ++i)
+      write_grid(x, h5_name, ks[i], i, result.backbones[ks[i]]);
+    x << "    </Grid>\n";
   }
-  fs::rename(partial, target);
+  x << "  </Domain>\n</Xdmf>\n";
+  write_file_atomically(xdmf_path, x.str());
 }
 
 }  // namespace ctrfe

@@ -19,11 +19,12 @@ ctrfe_add_test(test_kinematic
                        kinematic/test_backbone.cpp
                LIBS ctrfe_core ctrfe_io)
 ctrfe_add_test(test_io SOURCES io/test_scene_loader.cpp io/test_results_writer.cpp
-                              io/test_xdmf_writer.cpp
+                              io/test_xdmf_writer.cpp io/test_safe_files.cpp
                LIBS ctrfe_io)
-ctrfe_add_test(test_cli SOURCES apps/test_cli.cpp LIBS ctrfe_io)
+ctrfe_add_test(test_cli SOURCES apps/test_cli.cpp apps/test_cli_safety.cpp LIBS ctrfe_io)
 add_dependencies(test_cli ctrfe)
-target_compile_definitions(test_cli PRIVATE CTRFE_EXE="$<TARGET_FILE:ctrfe>")
+target_compile_definitions(test_cli PRIVATE CTRFE_EXE="$<TARGET_FILE:ctrfe>"
+                                            CTRFE_PYTHON="${CTRFE_PYTHON}")
 ctrfe_add_test(test_mesh SOURCES mesh/test_tube_mesh.cpp LIBS ctrfe_core)
 ctrfe_add_test(test_solvers
                SOURCES solvers/test_krylov.cpp solvers/test_preconditioners.cpp

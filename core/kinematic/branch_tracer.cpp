@@ -37,8 +37,10 @@ std::string describe(double p) {
 
 class Sweep {
  public:
-  Sweep(const TwistBvp& bvp, double from, double to, double step, SweepTrace& out)
+  Sweep(const TwistBvp& bvp, double from, double to, double step, SweepTrace& out,
+        const std::function<bool()>& cancelled)
       : bvp_(bvp),
+        cancelled_(cancelled),
         n_(bvp.tubes().size()),
         act_(bvp.tubes().actuated()),
         dir_(to >= from ? 1.0 : -1.0),
@@ -62,6 +64,7 @@ class Sweep {
     std::size_t k = 1;
     double h = h_max_;
     while (k < grid_.size()) {
+      if (cancelled_ && cancelled_()) throw SweepCancelled("sweep cancelled at " + describe(a.p));
       Point b;
       if (std::abs(a.tp) >= kNaturalMinSlope && natural_step(a, grid_[k], b)) {
         record(b);
@@ -236,6 +239,7 @@ class Sweep {
   void record(const Point& z) { out_.states.push_back({z.p, z.x, z.shot.alpha_measure}); }
 
   const TwistBvp& bvp_;
+  const std::function<bool()>& cancelled_;
   int n_, act_;
   double dir_;
   SweepTrace& out_;
@@ -249,7 +253,7 @@ class Sweep {
 SweepTrace BranchTracer::sweep(double from, double to, double step, const Vec& start_guess) const {
   if (!(step > 0.0)) throw std::invalid_argument("sweep step must be > 0");
   SweepTrace trace;
-  Sweep(*bvp_, from, to, step, trace).run(start_guess);
+  Sweep(*bvp_, from, to, step, trace, cancelled_).run(start_guess);
   return trace;
 }
 

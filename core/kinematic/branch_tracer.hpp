@@ -20,6 +20,8 @@
 ///   the branch on, past the unstable part, until it crosses the fold's input again moving forward;
 ///   the state there is the one the robot lands in.
 
+#include <functional>
+#include <stdexcept>
 #include <vector>
 
 #include "core/kinematic/twist_bvp.hpp"
@@ -46,9 +48,18 @@ struct SweepTrace {
   long continuation_steps = 0;  ///< arclength steps (natural steps are counted as states)
 };
 
+/// Thrown by a sweep whose `cancelled` callback said so (checked before every step).
+class SweepCancelled : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
 class BranchTracer {
  public:
-  explicit BranchTracer(const TwistBvp& bvp) : bvp_(&bvp) {}
+  /// `cancelled`, when set, is asked before every continuation step; true stops the sweep with
+  /// SweepCancelled (a signal handler's flag, read from any thread).
+  explicit BranchTracer(const TwistBvp& bvp, std::function<bool()> cancelled = {})
+      : bvp_(&bvp), cancelled_(std::move(cancelled)) {}
 
   /// Sweeps p from `from` to `to` [rad] (either order), recording states every `step` [rad] and at
   /// `to`, starting from the branch through the solution nearest `start_guess` at `from`. Throws
@@ -57,6 +68,7 @@ class BranchTracer {
 
  private:
   const TwistBvp* bvp_;
+  std::function<bool()> cancelled_;
 };
 
 }  // namespace ctrfe::kinematic

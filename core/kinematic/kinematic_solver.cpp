@@ -65,12 +65,12 @@ std::vector<std::size_t> backbone_states(const SweepTrace& t) {
 
 }  // namespace
 
-RunResult run_kinematic(const Scene& scene) {
+RunResult run_kinematic(const Scene& scene, const std::function<bool()>& cancelled) {
   const auto start = std::chrono::steady_clock::now();
   exec::profiling::ScopedRegion region("kinematic");
   const TubeSet set = TubeSet::from_scene(scene);
   const TwistBvp bvp(set, scene.kinematic.newton_tolerance, scene.kinematic.max_newton_iterations);
-  const BranchTracer tracer(bvp);
+  const BranchTracer tracer(bvp, cancelled);
   const std::vector<DirectionPlan> dirs = plan(scene.actuation);
   const double step = scene.actuation.step_deg / kDeg;
 

@@ -7,13 +7,17 @@
 /// sweep ends in, so together they are the loop from -> to -> from). Then the tip pose of every
 /// state and a set of backbone curves (every 45 deg of input, and both sides of each snap).
 
+#include <functional>
+
 #include "core/model/run_result.hpp"
 #include "core/model/scene.hpp"
 
 namespace ctrfe::kinematic {
 
 /// Runs the scene's actuation sweeps. Throws std::invalid_argument for scenes the model cannot take
-/// and std::runtime_error, naming the input, when a branch cannot be followed.
-RunResult run_kinematic(const Scene& scene);
+/// and std::runtime_error, naming the input, when a branch cannot be followed. `cancelled`, when
+/// set, is polled before every continuation step; true stops the run with SweepCancelled
+/// (core/kinematic/branch_tracer.hpp).
+RunResult run_kinematic(const Scene& scene, const std::function<bool()>& cancelled = {});
 
 }  // namespace ctrfe::kinematic

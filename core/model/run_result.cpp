@@ -80,4 +80,51 @@ double max_hysteresis_deg(const RunResult& result) {
   return largest;
 }
 
+namespace {
+
+std::string at(const std::string& where, std::size_t i) { return where + "[" + std::to_string(i) + "]"; }
+
+std::optional<std::string> scan(const std::vector<double>& values, const std::string& where) {
+  for (std::size_t i = 0; i < values.size(); ++i)
+    if (!std::isfinite(values[i])) return at(where, i);
+  return std::nullopt;
+}
+
+template <std::size_t N>
+std::optional<std::string> scan(const std::vector<std::array<double, N>>& rows,
+                                const std::string& where) {
+  for (std::size_t i = 0; i < rows.size(); ++i)
+    for (std::size_t j = 0; j < N; ++j)
+      if (!std::isfinite(rows[i][j])) return at(at(where, i), j);
+  return std::nullopt;
+}
+
+}  // namespace
+
+std::optional<std::string> first_non_finite(const RunResult& r) {
+  for (const SweepResult& s : r.sweeps) {
+    const std::string g = "/sweeps/" + s.direction + "/";
+    if (auto w = scan(s.alpha_m_deg, g + "alpha_m_deg")) return w;
+    if (auto w = scan(s.alpha_L_deg, g + "alpha_L_deg")) return w;
+    if (auto w = scan(s.tip_position, g + "tip_position")) return w;
+    if (auto w = scan(s.tip_quaternion, g + "tip_quaternion")) return w;
+    for (std::size_t i = 0; i < s.tube_tip_angle_deg.size(); ++i)
+      if (auto w = scan(s.tube_tip_angle_deg[i], at(g + "tube_tip_angle_deg", i))) return w;
+    for (std::size_t i = 0; i < s.snaps.size(); ++i) {
+      const Snap& n = s.snaps[i];
+      if (!std::isfinite(n.alpha_m_deg) || !std::isfinite(n.alpha_L_before_deg) ||
+          !std::isfinite(n.alpha_L_after_deg))
+        return at(g + "snaps", i);
+    }
+  }
+  for (std::size_t k = 0; k < r.backbones.size(); ++k) {
+    const std::string g = "/backbones/" + std::to_string(k);
+    if (!std::isfinite(r.backbones[k].alpha_m_deg)) return g + "/alpha_m_deg";
+    if (auto w = scan(r.backbones[k].points, g + "/points")) return w;
+  }
+  for (const SeriesColumn& c : r.time_series)
+    if (auto w = scan(c.values, "/time_series/" + c.name)) return w;
+  return std::nullopt;
+}
+
 }  // namespace ctrfe

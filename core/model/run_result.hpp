@@ -89,4 +89,10 @@ struct RunResult {
 /// lengths differ.
 double max_hysteresis_deg(const RunResult& result);
 
+/// Where the first non-finite (NaN or infinite) number of a result sits, in the results file's
+/// own terms ("/sweeps/cw/tip_position[12][0]", "/time_series/lag_deg[3]"), or nothing when
+/// every stored number is finite. A run that produced one is a failure: it is never written or
+/// reported as a success.
+std::optional<std::string> first_non_finite(const RunResult& result);
+
 }  // namespace ctrfe

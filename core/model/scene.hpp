@@ -69,6 +69,14 @@ struct ShellOptions {
   double backbone_every_deg = 30.0;  ///< spacing of the stored centrelines (ParaView)
 };
 
+/// Bounds on a run's work ([limits] in docs/scenes.md): the scene loader refuses a scene whose
+/// estimate (core/model/run_estimate.hpp) exceeds one, naming the key that drives it.
+struct RunLimits {
+  double max_states = 1e6;        ///< sampled states (kinematic) or time steps (shell)
+  double max_memory_mb = 8192.0;  ///< estimated working memory [MiB]
+  double max_output_mb = 4096.0;  ///< estimated results file (+ checkpoint) [MiB]
+};
+
 struct OutputOptions {
   std::string file;  ///< HDF5 results path ("" -> results/<name>.h5)
   std::string plot;  ///< PNG path ("" -> beside the results file, .png)
@@ -83,6 +91,7 @@ struct Scene {
   ActuationSweep actuation;
   KinematicOptions kinematic;
   ShellOptions shell;
+  RunLimits limits;
   OutputOptions output;
   std::string resolved_text;  ///< the scene as TOML after --set overrides, stored with the results
 };

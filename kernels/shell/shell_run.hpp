@@ -83,6 +83,9 @@ struct ShellRunControl {
   /// checkpoint there, and return the partial results; *stopped is then set. < 0: run to the end.
   long stop_after_steps = -1;
   bool* stopped = nullptr;
+  /// Polled after every accepted step: true stops the run there as stop_after_steps does (with a
+  /// checkpoint, *stopped set), unless the run is complete (a signal handler's flag).
+  std::function<bool()> cancelled;
 };
 
 /// Runs the shell fidelity of `scene` (fidelity shell, one tube). Throws std::invalid_argument

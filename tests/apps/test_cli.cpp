@@ -16,53 +16,21 @@
 #include <vector>
 
 #include "io/results_writer.hpp"
+#include "tests/apps/cli_support.hpp"
 
 namespace {
 
+using cli_test::Child;
+using cli_test::Cli;
+using cli_test::ctrfe;
+using cli_test::last_line;
+using cli_test::Outcome;
+using cli_test::read_file;
+using cli_test::scene;
+using cli_test::spawn_ctrfe;
+using cli_test::wait_for;
+using cli_test::wait_for_text;
 namespace fs = std::filesystem;
-
-struct Outcome {
-  int status = -1;
-  std::string out;
-};
-
-/// Runs ctrfe; out holds stdout and stderr together, or stdout alone when stdout_only.
-Outcome ctrfe(const std::string& args, bool stdout_only = false) {
-  const std::string cmd =
-      std::string(CTRFE_EXE) + " " + args + (stdout_only ? " 2>/dev/null" : " 2>&1");
-  Outcome o;
-  FILE* pipe = popen(cmd.c_str(), "r");
-  if (!pipe) return o;
-  std::array<char, 4096> buf{};
-  while (fgets(buf.data(), static_cast<int>(buf.size()), pipe)) o.out += buf.data();
-  const int rc = pclose(pipe);
-  o.status = WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
-  return o;
-}
-
-std::string scene(const std::string& name) {
-  return std::string(CTRFE_SOURCE_DIR) + "/scenes/" + name + ".toml";
-}
-
-std::string last_line(const std::string& text) {
-  std::string t = text;
-  while (!t.empty() && t.back() == '\n') t.pop_back();
-  const auto pos = t.rfind('\n');
-  return pos == std::string::npos ? t : t.substr(pos + 1);
-}
-
-class Cli : public ::testing::Test {
- protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("ctrfe_cli_" +
-            std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-  fs::path dir_;
-};
 
 TEST_F(Cli, RunWritesResultsPlotAndJson) {
   const fs::path h5 = dir_ / "c.h5";

@@ -442,13 +442,15 @@ TEST_F(ResultsWriterTest, PlotScriptWritesPng) {
   if (!python_has("matplotlib, h5py")) GTEST_SKIP() << k_python << " lacks matplotlib or h5py";
   const fs::path path = dir_ / "run.h5";
   write_results(path.string(), synthetic_result());
-  const fs::path png = dir_ / "plots" / "twist.png";
-  const fs::path out = dir_ / "plot.txt";
+  // The PNG goes to standard output only: the script opens no file for writing (ctrfe writes
+  // what it prints through io/safe_output.hpp).
+  const fs::path png = dir_ / "twist.png";
+  const fs::path err = dir_ / "plot.txt";
   ASSERT_EQ(run_shell(std::string(k_python) + " " + quoted(k_plot_script) + " " + quoted(path) +
-                      " -o " + quoted(png) + " > " + quoted(out) + " 2>&1"),
+                      " > " + quoted(png) + " 2> " + quoted(err)),
             0)
-      << read_text(out);
-  EXPECT_NE(read_text(out).find(png.string()), std::string::npos) << "the script prints its output";
+      << read_text(err);
+  EXPECT_EQ(read_text(err), "");
   const std::string bytes = read_text(png);
   ASSERT_GE(bytes.size(), 8u);
   EXPECT_EQ(bytes.substr(0, 8), std::string("\x89PNG\r\n\x1a\n", 8));
@@ -461,10 +463,28 @@ TEST_F(ResultsWriterTest, PlotScriptFailsOnUnreadableFile) {
   const fs::path png = dir_ / "twist.png";
   const fs::path out = dir_ / "plot.txt";
   EXPECT_NE(run_shell(std::string(k_python) + " " + quoted(k_plot_script) + " " + quoted(text) +
-                      " -o " + quoted(png) + " > " + quoted(out) + " 2>&1"),
+                      " > " + quoted(png) + " 2> " + quoted(out)),
             0);
   EXPECT_NE(read_text(out).find(text.string()), std::string::npos) << read_text(out);
-  EXPECT_FALSE(fs::exists(png));
+  EXPECT_EQ(read_text(png), "") << "nothing rendered";
+}
+
+// ---------------------------------------------------------------------------------------------
+// first_non_finite: where a NaN sits, so that a run holding one fails and says where
+
+TEST(NonFiniteTest, NamesTheFirstNonFiniteNumberByItsPathInTheFile) {
+  RunResult r = synthetic_result();
+  ASSERT_EQ(first_non_finite(r), std::nullopt);
+  RunResult tip = r;
+  tip.sweeps.back().tip_position[1][2] = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_EQ(first_non_finite(tip), "/sweeps/" + r.sweeps.back().direction + "/tip_position[1][2]");
+  RunResult backbone = r;
+  backbone.backbones.front().points.back()[0] = std::numeric_limits<double>::infinity();
+  EXPECT_EQ(first_non_finite(backbone),
+            "/backbones/0/points[" + std::to_string(r.backbones.front().points.size() - 1) + "][0]");
+  RunResult series = r;
+  series.time_series.push_back({"lag_deg", "deg", {0.0, -std::numeric_limits<double>::infinity()}});
+  EXPECT_EQ(first_non_finite(series), "/time_series/lag_deg[1]");
 }
 
 // ---------------------------------------------------------------------------------------------

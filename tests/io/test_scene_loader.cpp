@@ -288,13 +288,14 @@ TEST(SceneLoaderRejects, UnknownKeys) {
 
 TEST(SceneLoaderRejects, MissingRequiredKeys) {
   EXPECT_TRUE(rejected(edit(two_tubes, "outer_diameter = 2.66\n", ""), "tubes[0].outer_diameter",
-                       "missing required key; expected a number > 0"));
+                       "missing required key; expected a number in [0.01, 100]"));
   EXPECT_TRUE(rejected(edit(two_tubes, "wall = 0.22\n", ""), "tubes[0].wall",
-                       "missing required key; expected a number > 0 and < outer_diameter/2"));
+                       "missing required key; expected a number >= outer_diameter/200 = 0.0133 and < "
+                       "outer_diameter/2"));
   EXPECT_TRUE(rejected(edit(two_tubes, "name = \"two_tubes\"\n", ""), "scene.name",
                        "missing required key"));
   EXPECT_TRUE(rejected(edit(two_tubes, ", radius = 93.0", ""), "tubes[1].segments[1].radius",
-                       "missing required key; expected a number > 0"));
+                       "missing required key; expected a number in (0, 10000000]"));
   EXPECT_TRUE(rejected(edit(two_tubes, "tube = \"inner\"\n", ""), "actuation.tube",
                        "expected one of \"outer\", \"inner\""));
   EXPECT_TRUE(
@@ -316,7 +317,7 @@ TEST(SceneLoaderRejects, WrongTypes) {
 
 TEST(SceneLoaderRejects, NegativeWall) {
   EXPECT_TRUE(rejected(edit(two_tubes, "wall = 0.22", "wall = -0.1"), "tubes[0].wall",
-                       "must be > 0 and < outer_diameter/2 = 1.33 mm (got -0.1)"));
+                       "must be >= outer_diameter/200 = 0.0133 and < outer_diameter/2 = 1.33 mm (got -0.1)"));
 }
 
 TEST(SceneLoaderRejects, WallOfHalfTheDiameter) {
@@ -364,7 +365,10 @@ TEST(SceneLoaderRejects, ToNotAboveFrom) {
       rejected(edit(two_tubes, "step_deg = 1.0", "step_deg = 1.0\nfrom_deg = 90\nto_deg = 90"),
                "actuation.to_deg", "must be > from_deg = 90 (got 90)"));
   EXPECT_TRUE(rejected(edit(two_tubes, "step_deg = 1.0", "step_deg = 1.0\nto_deg = 3601"),
-                       "actuation.to_deg", "must be <= 3600 (got 3601)"));
+                       "actuation.to_deg", "must be in [-3600, 3600] (got 3601)"));
+  EXPECT_TRUE(
+      rejected(edit(two_tubes, "step_deg = 1.0", "step_deg = 1.0\nfrom_deg = -10\nto_deg = 3591"),
+               "actuation.to_deg", "must be <= 3600 (got 3601)"));
 }
 
 TEST(SceneLoaderRejects, BadMotorRelation) {
@@ -381,7 +385,7 @@ TEST(SceneLoaderRejects, OutOfRangeNumbers) {
   EXPECT_TRUE(rejected(edit(two_tubes, "[kinematic]", "[kinematic]\nnewton_tolerance = 1e-16"),
                        "kinematic.newton_tolerance", "must be in [1e-15, 0.001]"));
   EXPECT_TRUE(rejected(edit(two_tubes, "[kinematic]", "[kinematic]\nmax_phase_step = nan"),
-                       "kinematic.max_phase_step", "must be in (0, 0.5]"));
+                       "kinematic.max_phase_step", "must be in [0.001, 0.5]"));
   EXPECT_TRUE(rejected(edit(two_tubes, "base_position = -18.0", "base_position = -168.0"),
                        "tubes[1].base_position", "must be > 0 (beyond the front plate at s = 0)"));
   EXPECT_TRUE(rejected(edit(two_tubes, "base_position = -18.0", "base_position = 10001"),
@@ -418,9 +422,9 @@ TEST(SceneLoaderRejects, TomlSyntaxError) {
 
 TEST(SceneLoaderRejects, MissingFile) {
   const std::string path = source_dir + "/scenes/no_such_scene.toml";
-  EXPECT_TRUE(rejected_by([&] { return load_scene(path); }, path, "", "cannot open scene file"));
+  EXPECT_TRUE(rejected_by([&] { return load_scene(path); }, path, "", "cannot read scene file"));
   EXPECT_TRUE(rejected_by([&] { return load_scene(source_dir + "/scenes"); },
-                          source_dir + "/scenes", "", "cannot open scene file"));
+                          source_dir + "/scenes", "", "cannot read scene file"));
 }
 
 /// Inputs that once got through, or would: each file says on a line `# expect-key: KEY` which
@@ -508,7 +512,7 @@ TEST(SceneLoaderOverrides, ApplyInOrder) {
 }
 
 TEST(SceneLoaderOverrides, OverriddenValuesAreValidated) {
-  EXPECT_TRUE(rejected(two_tubes, "tubes[1].wall", "must be > 0 and < outer_diameter/2",
+  EXPECT_TRUE(rejected(two_tubes, "tubes[1].wall", "must be >= outer_diameter/200",
                        {parse_override("tubes.inner.wall=-1")}));
   EXPECT_TRUE(rejected(two_tubes, "tubes[1].colour", "unknown key",
                        {parse_override("tubes.inner.colour=red")}));

@@ -1,0 +1,79 @@
+// SPDX-License-Identifier: MIT
+#include "core/model/run_estimate.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace ctrfe {
+
+namespace {
+
+constexpr double kKinematicBytesPerState = 400.0;
+constexpr double kKinematicBackboneSpacingDeg = 45.0;  // core/kinematic/kinematic_solver.cpp
+constexpr double kShellBytesPerNode = 8.0 * 1024.0;
+constexpr double kShellDofsPerNode = 6.0;
+constexpr double kBytesPerDouble = 8.0;
+/// Per stored state: alpha_m, alpha_L, tip position (3) and quaternion (4) and the time-series
+/// columns (11 at most), as doubles.
+constexpr double kStoredDoublesPerState = 20.0;
+
+double directions(const ActuationSweep& a) { return (a.cw ? 1.0 : 0.0) + (a.ccw ? 1.0 : 0.0); }
+
+/// States per sweep: the output grid and its end (snaps add two each, a handful per sweep).
+double grid_states(const ActuationSweep& a) {
+  return std::floor((a.to_deg - a.from_deg) / a.step_deg) + 2.0;
+}
+
+RunEstimate kinematic(const Scene& scene) {
+  const ActuationSweep& a = scene.actuation;
+  RunEstimate e;
+  e.states = directions(a) * grid_states(a);
+  const double tubes = double(scene.tubes.size());
+  const double backbones =
+      directions(a) * ((a.to_deg - a.from_deg) / kKinematicBackboneSpacingDeg + 4.0);
+  const double backbone_bytes = backbones * scene.kinematic.backbone_points * 3 * kBytesPerDouble;
+  e.memory_bytes = e.states * (kKinematicBytesPerState + 2 * tubes * kBytesPerDouble) +
+                   2 * backbone_bytes;
+  e.output_bytes =
+      e.states * (kStoredDoublesPerState + tubes) * kBytesPerDouble + backbone_bytes;
+  return e;
+}
+
+RunEstimate shell(const Scene& scene) {
+  const ActuationSweep& a = scene.actuation;
+  const ShellOptions& o = scene.shell;
+  double rings = 1.0;  // elements along, summed over the segments, + 1
+  for (const Tube& t : scene.tubes)
+    for (const Segment& s : t.segments)
+      rings += std::max(1.0, std::ceil(s.length / o.element_length - 1e-9));
+  const bool quadratic = o.element == "mitc6";
+  const double around = quadratic ? 2.0 * o.n_circ : double(o.n_circ);
+  const double stations = quadratic ? 2.0 * rings - 1.0 : rings;
+  RunEstimate e;
+  e.nodes = around * stations;
+  e.states = directions(a) * grid_states(a);
+  // A banded factor: each node's DOFs couple to two stations of DOFs on either side.
+  const double factor_bytes = o.linear_solver == "direct"
+                                  ? kShellDofsPerNode * 2.0 * around * kShellDofsPerNode *
+                                        kBytesPerDouble
+                                  : 0.0;
+  e.memory_bytes = e.nodes * (kShellBytesPerNode + factor_bytes);
+  const double backbones =
+      directions(a) * ((a.to_deg - a.from_deg) / o.backbone_every_deg + 2.0);
+  const double backbone_bytes = backbones * stations * 3 * kBytesPerDouble;
+  // The checkpoint: configuration, directors' frames, velocity and acceleration.
+  const double checkpoint_bytes = e.nodes * 24.0 * kBytesPerDouble;
+  const double results_bytes = e.states * kStoredDoublesPerState * kBytesPerDouble + backbone_bytes;
+  e.output_bytes = 2.0 * results_bytes + checkpoint_bytes;
+  // The run keeps its results in memory until it writes them.
+  e.memory_bytes += 2.0 * results_bytes;
+  return e;
+}
+
+}  // namespace
+
+RunEstimate estimate_run(const Scene& scene) {
+  return scene.fidelity == Fidelity::shell ? shell(scene) : kinematic(scene);
+}
+
+}  // namespace ctrfe
