@@ -238,6 +238,11 @@ std::optional<RunResult> run_shell_fidelity(const RunOptions& o, const Scene& sc
                               " (its partial results are readable); go on with --resume";
     throw_if_interrupted(where.c_str());
     std::printf("%s\n", where.c_str());
+    if (o.json)
+      std::printf("{\"fidelity\":\"shell\",\"scene\":%s,\"stopped\":true,\"steps\":%ld,"
+                  "\"checkpoint\":%s}\n",
+                  json_quoted(scene.name).c_str(), o.stop_after_steps,
+                  json_quoted(checkpoint).c_str());
     return std::nullopt;
   }
   return result;

@@ -25,6 +25,10 @@ ctrfe_add_test(test_cli SOURCES apps/test_cli.cpp apps/test_cli_safety.cpp LIBS 
 add_dependencies(test_cli ctrfe)
 target_compile_definitions(test_cli PRIVATE CTRFE_EXE="$<TARGET_FILE:ctrfe>"
                                             CTRFE_PYTHON="${CTRFE_PYTHON}")
+ctrfe_add_test(test_scene_fuzz SOURCES apps/test_scene_fuzz.cpp
+               LIBS ctrfe_io tomlplusplus::tomlplusplus)
+add_dependencies(test_scene_fuzz ctrfe)
+target_compile_definitions(test_scene_fuzz PRIVATE CTRFE_EXE="$<TARGET_FILE:ctrfe>")
 ctrfe_add_test(test_mesh SOURCES mesh/test_tube_mesh.cpp LIBS ctrfe_core)
 ctrfe_add_test(test_solvers
                SOURCES solvers/test_krylov.cpp solvers/test_preconditioners.cpp

@@ -78,14 +78,16 @@ struct Child {
   fs::path log;
 };
 
-inline Child spawn_ctrfe(const std::vector<std::string>& args, const fs::path& log) {
+/// Standard output goes to `log`, standard error too unless `errors` names another file.
+inline Child spawn_ctrfe(const std::vector<std::string>& args, const fs::path& log,
+                         const fs::path& errors = {}) {
   Child c;
   c.log = log;
   c.pid = fork();
   if (c.pid == 0) {
     const int fd = open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
     dup2(fd, 1);
-    dup2(fd, 2);
+    dup2(errors.empty() ? fd : open(errors.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644), 2);
     std::vector<std::string> all{CTRFE_EXE};
     all.insert(all.end(), args.begin(), args.end());
     std::vector<char*> argv;
