@@ -24,6 +24,16 @@ if(CTRFE_ARCH)
   add_compile_options(-march=${CTRFE_ARCH})
 endif()
 
+# Sanitizers for the whole build, e.g. "address,undefined" (README, "Sanitizers"): every target,
+# the tests included, is compiled and linked with -fsanitize=<list>; UBSan findings abort, so a
+# test that hits one fails.
+set(CTRFE_SANITIZE "" CACHE STRING "Sanitizers passed as -fsanitize= (empty: none)")
+if(CTRFE_SANITIZE)
+  add_compile_options(-fsanitize=${CTRFE_SANITIZE} -fno-sanitize-recover=all
+                      -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=${CTRFE_SANITIZE})
+endif()
+
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(OpenMP REQUIRED COMPONENTS CXX)
 find_package(HDF5 REQUIRED COMPONENTS C)

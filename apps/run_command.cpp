@@ -252,7 +252,18 @@ std::optional<RunResult> run_shell_fidelity(const RunOptions& o, const Scene& sc
 
 int run_command(const RunOptions& o) {
   if (is_verification_scene(o.scene_path)) {
-    // A verification scene runs its case and reports its rows, as `ctrfe verify` does.
+    // A verification scene runs its case and reports its rows, as `ctrfe verify` does; it writes
+    // no files, so the options about them would be silently ignored.
+    const char* option = !o.out.empty()                ? "--out"
+                         : !o.fidelity.empty()         ? "--fidelity"
+                         : o.resume                    ? "--resume"
+                         : o.stop_after_steps >= 0     ? "--stop-after"
+                         : o.checkpoint_every_requested ? "--checkpoint-every"
+                                                        : nullptr;
+    if (option)
+      throw UsageError(option, o.scene_path +
+                                   " is a verification scene: it reports its checks and writes "
+                                   "no results (ctrfe verify)");
     VerifyOptions v;
     v.overrides = o.overrides;
     v.threads = o.threads;

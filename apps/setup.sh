@@ -6,6 +6,7 @@
 #
 #   bash apps/setup.sh            # packages + configure + build
 #   CTRFE_BUILD_DIR=b bash apps/setup.sh
+#   CTRFE_BUILD_DIR=build-asan CTRFE_SANITIZE=address,undefined bash apps/setup.sh
 set -euo pipefail
 
 repo=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
@@ -34,6 +35,8 @@ fi
 
 cmake_args=(-S "$repo" -B "$build_dir" -DCMAKE_BUILD_TYPE=${CTRFE_BUILD_TYPE:-Release})
 if [[ -n "${CI:-}" ]]; then cmake_args+=(-DCTRFE_WERROR=ON); fi
+# CTRFE_SANITIZE=address,undefined: a sanitizer build (use its own CTRFE_BUILD_DIR).
+if [[ -n "${CTRFE_SANITIZE:-}" ]]; then cmake_args+=(-DCTRFE_SANITIZE="$CTRFE_SANITIZE"); fi
 cmake "${cmake_args[@]}" >/dev/null
 cmake --build "$build_dir" -j "$(nproc)"
 echo "ctrfe setup: built in $build_dir"

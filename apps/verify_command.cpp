@@ -6,9 +6,9 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
-#include <iostream>
 
 #include "apps/commands.hpp"
+#include "apps/exit_status.hpp"
 #include "apps/verification/suite.hpp"
 #include "core/exec/execution_space.hpp"
 #include "io/scene_error.hpp"
@@ -39,10 +39,8 @@ int run_verification_scenes(const std::vector<std::string>& files, const VerifyO
     verification::CaseInput scene = load_verification_scene(f, o.overrides);
     if (matches(scene, o.filter)) scenes.push_back(std::move(scene));
   }
-  if (scenes.empty()) {
-    std::cerr << "error: no verification scene matches \"" << o.filter << "\"\n";
-    return 2;
-  }
+  if (scenes.empty())
+    throw UsageError("--filter", "no verification scene matches \"" + o.filter + "\"");
   exec::initialize(o.threads);
   std::vector<verification::Row> rows;
   for (std::size_t i = 0; i < scenes.size(); ++i) {

@@ -8,21 +8,14 @@
 #include <cerrno>
 #include <cstring>
 
+#include "io/file_kind.hpp"
+
 namespace ctrfe {
 
 namespace {
 
-std::string kind_of(mode_t mode) {
-  if (S_ISDIR(mode)) return "a folder";
-  if (S_ISCHR(mode)) return "a character device";
-  if (S_ISBLK(mode)) return "a block device";
-  if (S_ISFIFO(mode)) return "a FIFO";
-  if (S_ISSOCK(mode)) return "a socket";
-  return "not a regular file";
-}
-
 [[noreturn]] void not_regular(const std::string& path, mode_t mode) {
-  throw InputFileError(path, "is " + kind_of(mode) + ", not a regular file");
+  throw InputFileError(path, std::string("is ") + file_kind(mode) + ", not a regular file");
 }
 
 }  // namespace

@@ -15,7 +15,8 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
-#include <iostream>
+
+#include "io/file_kind.hpp"
 
 namespace ctrfe {
 
@@ -24,17 +25,6 @@ namespace {
 namespace fs = std::filesystem;
 
 std::string system_reason() { return std::strerror(errno); }
-
-/// What a non-regular file is, for messages.
-const char* kind_of(mode_t mode) {
-  if (S_ISLNK(mode)) return "a symbolic link";
-  if (S_ISDIR(mode)) return "a folder";
-  if (S_ISCHR(mode)) return "a character device";
-  if (S_ISBLK(mode)) return "a block device";
-  if (S_ISFIFO(mode)) return "a FIFO";
-  if (S_ISSOCK(mode)) return "a socket";
-  return "not a regular file";
-}
 
 /// The target itself: a regular file or absent; anything else (links included) refused.
 void check_target(const std::string& path, const std::string& key) {
@@ -45,7 +35,7 @@ void check_target(const std::string& path, const std::string& key) {
   }
   if (!S_ISREG(st.st_mode))
     throw OutputPathError(path, key,
-                          std::string("is ") + kind_of(st.st_mode) +
+                          std::string("is ") + file_kind(st.st_mode) +
                               "; ctrfe replaces only regular files (or writes new ones)");
 }
 
@@ -73,7 +63,7 @@ void check_parents(const fs::path& path, const std::string& key, PathOrigin orig
                                 "working directory (use --out to write elsewhere)");
     if (!S_ISDIR(st.st_mode))
       throw OutputPathError(path.string(), key,
-                            prefix.string() + " is " + kind_of(st.st_mode) + ", not a folder");
+                            prefix.string() + " is " + file_kind(st.st_mode) + ", not a folder");
   }
 }
 

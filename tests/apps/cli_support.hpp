@@ -29,7 +29,7 @@ struct Outcome {
 };
 
 /// Runs ctrfe; out holds stdout and stderr together, or stdout alone when stdout_only.
-inline Outcome ctrfe(const std::string& args, bool stdout_only = false) {
+inline Outcome run_ctrfe(const std::string& args, bool stdout_only = false) {
   const std::string cmd =
       std::string(CTRFE_EXE) + " " + args + (stdout_only ? " 2>/dev/null" : " 2>&1");
   Outcome o;

@@ -20,21 +20,11 @@
 
 namespace {
 
-using cli_test::Child;
-using cli_test::Cli;
-using cli_test::ctrfe;
-using cli_test::last_line;
-using cli_test::Outcome;
-using cli_test::read_file;
-using cli_test::scene;
-using cli_test::spawn_ctrfe;
-using cli_test::wait_for;
-using cli_test::wait_for_text;
-namespace fs = std::filesystem;
+using namespace cli_test;
 
 TEST_F(Cli, RunWritesResultsPlotAndJson) {
   const fs::path h5 = dir_ / "c.h5";
-  const Outcome o = ctrfe("run " + scene("robot_c") + " --out " + h5.string() +
+  const Outcome o = run_ctrfe("run " + scene("robot_c") + " --out " + h5.string() +
                           " --set kinematic.motor_relation=paper --json --threads 2");
   ASSERT_EQ(o.status, 0) << o.out;
   const std::string json = last_line(o.out);
@@ -63,14 +53,14 @@ TEST_F(Cli, RunWritesResultsPlotAndJson) {
 
 TEST_F(Cli, NoSnapGivesJsonNull) {
   const Outcome o =
-      ctrfe("run " + scene("robot_a") + " --out " + (dir_ / "a.h5").string() + " --no-plot --json");
+      run_ctrfe("run " + scene("robot_a") + " --out " + (dir_ / "a.h5").string() + " --no-plot --json");
   ASSERT_EQ(o.status, 0) << o.out;
   EXPECT_NE(last_line(o.out).find("\"snap_cw_deg\":null"), std::string::npos) << o.out;
   EXPECT_FALSE(fs::exists(dir_ / "a.png"));
 }
 
 TEST_F(Cli, ProfilePrintsLabelsAndPhases) {
-  const Outcome o = ctrfe("run " + scene("robot_b") + " --out " + (dir_ / "b.h5").string() +
+  const Outcome o = run_ctrfe("run " + scene("robot_b") + " --out " + (dir_ / "b.h5").string() +
                           " --no-plot --profile");
   ASSERT_EQ(o.status, 0) << o.out;
   EXPECT_NE(o.out.find("kinematic::sweep"), std::string::npos) << o.out;
@@ -83,7 +73,7 @@ TEST_F(Cli, BadSceneNamesFileAndKeyAndWritesNothing) {
   const fs::path h5 = dir_ / "bad.h5";
   const std::string bad =
       std::string(CTRFE_SOURCE_DIR) + "/tests/io/bad_scenes/wall_too_thick.toml";
-  const Outcome o = ctrfe("run " + bad + " --out " + h5.string());
+  const Outcome o = run_ctrfe("run " + bad + " --out " + h5.string());
   EXPECT_EQ(o.status, 2) << o.out;
   EXPECT_NE(o.out.find("wall_too_thick.toml"), std::string::npos) << o.out;
   EXPECT_NE(o.out.find("wall"), std::string::npos) << o.out;
@@ -91,7 +81,7 @@ TEST_F(Cli, BadSceneNamesFileAndKeyAndWritesNothing) {
 }
 
 TEST_F(Cli, BadOverrideIsRejected) {
-  const Outcome o = ctrfe("run " + scene("robot_c") + " --out " + (dir_ / "x.h5").string() +
+  const Outcome o = run_ctrfe("run " + scene("robot_c") + " --out " + (dir_ / "x.h5").string() +
                           " --set actuation.step_deg=-1");
   EXPECT_EQ(o.status, 2) << o.out;
   EXPECT_NE(o.out.find("actuation.step_deg"), std::string::npos) << o.out;
@@ -100,13 +90,13 @@ TEST_F(Cli, BadOverrideIsRejected) {
 
 TEST_F(Cli, UnavailableFidelityIsABadInput) {
   const Outcome o =
-      ctrfe("run " + scene("robot_c") + " --fidelity rod --out " + (dir_ / "s.h5").string());
+      run_ctrfe("run " + scene("robot_c") + " --fidelity rod --out " + (dir_ / "s.h5").string());
   EXPECT_EQ(o.status, 2) << o.out;
   EXPECT_NE(o.out.find("scene.fidelity"), std::string::npos) << o.out;
   EXPECT_TRUE(fs::is_empty(dir_));
   // The shell fidelity runs one tube; a robot's two need contact, not yet available.
   const Outcome two =
-      ctrfe("run " + scene("robot_c") + " --fidelity shell --out " + (dir_ / "s.h5").string());
+      run_ctrfe("run " + scene("robot_c") + " --fidelity shell --out " + (dir_ / "s.h5").string());
   EXPECT_EQ(two.status, 2) << two.out;
   EXPECT_NE(two.out.find("tubes: fidelity \"shell\" runs a single tube"), std::string::npos)
       << two.out;
@@ -123,7 +113,7 @@ TEST_F(Cli, UnavailableFidelityIsABadInput) {
 // rotation shows as a whole step, 1 deg). The results hold the time series, one row per state.
 TEST_F(Cli, ShellRunTurnsAFreeTubeWithItsBaseAndWritesTheTimeSeries) {
   const fs::path h5 = dir_ / "t.h5";
-  const Outcome o = ctrfe("run " + scene("tube_turn") + " --out " + h5.string() +
+  const Outcome o = run_ctrfe("run " + scene("tube_turn") + " --out " + h5.string() +
                           " --set actuation.to_deg=30 --set 'actuation.directions=[\"cw\",\"ccw\"]'"
                           " --set shell.n_circ=8 --set shell.element_length=5 --json");
   ASSERT_EQ(o.status, 0) << o.out;
@@ -148,7 +138,7 @@ TEST_F(Cli, ShellRunTurnsAFreeTubeWithItsBaseAndWritesTheTimeSeries) {
   // The scheme and its parameters are scene keys: the rho_inf-Bathe method with rho_inf = 0.5 and
   // Rayleigh damping follow the base as well, on a different (less damped) transient.
   const fs::path h5b = dir_ / "t_rho.h5";
-  const Outcome b = ctrfe("run " + scene("tube_turn") + " --out " + h5b.string() +
+  const Outcome b = run_ctrfe("run " + scene("tube_turn") + " --out " + h5b.string() +
                           " --set actuation.to_deg=30 --set shell.n_circ=8 --set "
                           "shell.element_length=5 --set shell.scheme=rho-bathe --set "
                           "shell.rho_infinity=0.5 --set shell.rayleigh_beta=1e-6 --no-plot");
@@ -172,12 +162,12 @@ TEST_F(Cli, ShellRunStoppedAndResumedRepeatsTheUninterruptedRun) {
       " --set actuation.to_deg=20 --set 'actuation.directions=[\"cw\",\"ccw\"]'"
       " --set shell.n_circ=8 --set shell.element_length=5 --no-plot";
   const fs::path full = dir_ / "full.h5";
-  ASSERT_EQ(ctrfe("run " + scene("tube_turn") + s + " --out " + full.string()).status, 0);
+  ASSERT_EQ(run_ctrfe("run " + scene("tube_turn") + s + " --out " + full.string()).status, 0);
   const ctrfe::RunResult reference = ctrfe::read_results(full.string());
   for (int stop : {12, 25}) {
     const fs::path out = dir_ / ("part" + std::to_string(stop) + ".h5");
     const fs::path checkpoint = dir_ / ("part" + std::to_string(stop) + ".checkpoint.h5");
-    const Outcome first = ctrfe("run " + scene("tube_turn") + s + " --out " + out.string() +
+    const Outcome first = run_ctrfe("run " + scene("tube_turn") + s + " --out " + out.string() +
                                 " --stop-after " + std::to_string(stop));
     ASSERT_EQ(first.status, 0) << first.out;
     EXPECT_FALSE(fs::exists(out));
@@ -186,12 +176,12 @@ TEST_F(Cli, ShellRunStoppedAndResumedRepeatsTheUninterruptedRun) {
     ASSERT_FALSE(partial.time_series.empty());
     EXPECT_EQ(partial.time_series.front().values.size(), std::size_t(stop) + 1);
     // Another run's overrides cannot resume it.
-    const Outcome other = ctrfe("run " + scene("tube_turn") + s + " --set shell.n_circ=9 --out " +
+    const Outcome other = run_ctrfe("run " + scene("tube_turn") + s + " --set shell.n_circ=9 --out " +
                                 out.string() + " --resume");
     EXPECT_EQ(other.status, 2) << other.out;
     EXPECT_NE(other.out.find("another scene"), std::string::npos) << other.out;
     const Outcome second =
-        ctrfe("run " + scene("tube_turn") + s + " --out " + out.string() + " --resume");
+        run_ctrfe("run " + scene("tube_turn") + s + " --out " + out.string() + " --resume");
     ASSERT_EQ(second.status, 0) << second.out;
     EXPECT_NE(second.out.find("resuming from"), std::string::npos) << second.out;
     EXPECT_FALSE(fs::exists(checkpoint));
@@ -209,40 +199,40 @@ TEST_F(Cli, ShellRunStoppedAndResumedRepeatsTheUninterruptedRun) {
     }
     EXPECT_EQ(resumed.backbones.size(), reference.backbones.size());
   }
-  const Outcome none = ctrfe("run " + scene("tube_turn") + s + " --out " +
+  const Outcome none = run_ctrfe("run " + scene("tube_turn") + s + " --out " +
                              (dir_ / "none.h5").string() + " --resume");
   EXPECT_EQ(none.status, 2) << none.out;
   EXPECT_NE(none.out.find("no checkpoint"), std::string::npos) << none.out;
 }
 
 TEST_F(Cli, ValidateAndPlot) {
-  Outcome o = ctrfe("validate " + scene("robot_c"));
+  Outcome o = run_ctrfe("validate " + scene("robot_c"));
   EXPECT_EQ(o.status, 0) << o.out;
   EXPECT_NE(o.out.find("bistable"), std::string::npos) << o.out;
-  o = ctrfe("validate " + scene("robot_b"));
+  o = run_ctrfe("validate " + scene("robot_b"));
   EXPECT_NE(o.out.find("no snap"), std::string::npos) << o.out;
-  o = ctrfe("validate " + (dir_ / "missing.toml").string());
+  o = run_ctrfe("validate " + (dir_ / "missing.toml").string());
   EXPECT_EQ(o.status, 2) << o.out;
 
   const fs::path h5 = dir_ / "p.h5";
-  ASSERT_EQ(ctrfe("run " + scene("robot_b") + " --no-plot --out " + h5.string()).status, 0);
-  o = ctrfe("plot " + h5.string() + " -o " + (dir_ / "fig.png").string());
+  ASSERT_EQ(run_ctrfe("run " + scene("robot_b") + " --no-plot --out " + h5.string()).status, 0);
+  o = run_ctrfe("plot " + h5.string() + " -o " + (dir_ / "fig.png").string());
   EXPECT_EQ(o.status, 0) << o.out;
   EXPECT_TRUE(fs::exists(dir_ / "fig.png"));
 }
 
 TEST_F(Cli, UnknownOptionIsABadInput) {
-  EXPECT_EQ(ctrfe("run " + scene("robot_c") + " --frobnicate").status, 2);
-  EXPECT_EQ(ctrfe("").status, 2);
+  EXPECT_EQ(run_ctrfe("run " + scene("robot_c") + " --frobnicate").status, 2);
+  EXPECT_EQ(run_ctrfe("").status, 2);
 }
 
 TEST_F(Cli, VerifyPrintsTheTableAndJsonRows) {
-  Outcome o = ctrfe("verify --filter strip_small_tip_load");
+  Outcome o = run_ctrfe("verify --filter strip_small_tip_load");
   EXPECT_EQ(o.status, 0) << o.out;
   EXPECT_NE(o.out.find("PASS"), std::string::npos) << o.out;
   EXPECT_NE(o.out.find("2 of 2 checks passed"), std::string::npos) << o.out;
   // --json: one object per row on stdout (progress goes to stderr, dropped here).
-  o = ctrfe("verify --filter strip_small_tip_load --json", true);
+  o = run_ctrfe("verify --filter strip_small_tip_load --json", true);
   EXPECT_EQ(o.status, 0) << o.out;
   std::istringstream lines(o.out);
   int rows = 0;
@@ -254,7 +244,7 @@ TEST_F(Cli, VerifyPrintsTheTableAndJsonRows) {
       EXPECT_NE(line.find(key), std::string::npos) << key << " in " << line;
   }
   EXPECT_EQ(rows, 2);
-  o = ctrfe("verify --list");
+  o = run_ctrfe("verify --list");
   EXPECT_EQ(o.status, 0);
   EXPECT_NE(o.out.find("scordelis_lo"), std::string::npos) << o.out;
 }
@@ -262,20 +252,20 @@ TEST_F(Cli, VerifyPrintsTheTableAndJsonRows) {
 TEST_F(Cli, RunOnAVerificationSceneReportsItsRows) {
   const std::string s =
       std::string(CTRFE_SOURCE_DIR) + "/scenes/verification/strip_small_tip_load.toml";
-  Outcome o = ctrfe("run " + s + " --json", true);
+  Outcome o = run_ctrfe("run " + s + " --json", true);
   EXPECT_EQ(o.status, 0) << o.out;
   EXPECT_NE(last_line(o.out).find("\"case\":\"strip_small_tip_load\""), std::string::npos) << o.out;
   // A failing check is exit status 1: a tolerance no discretisation meets.
-  o = ctrfe("run " + s + " --set 'verification.tolerances=[1e-9, 1e-9]'");
+  o = run_ctrfe("run " + s + " --set 'verification.tolerances=[1e-9, 1e-9]'");
   EXPECT_EQ(o.status, 1) << o.out;
   EXPECT_NE(o.out.find("FAIL"), std::string::npos) << o.out;
 }
 
 TEST_F(Cli, VerifyBadInputIsExitTwo) {
-  EXPECT_EQ(ctrfe("verify --filter no_such_scene").status, 2);
+  EXPECT_EQ(run_ctrfe("verify --filter no_such_scene").status, 2);
   const fs::path bad = dir_ / "bad.toml";
   std::ofstream(bad) << "[verification]\ncase = \"roof\"\nmeshes = [4]\ntolerances = [0.1]\n";
-  const Outcome o = ctrfe("verify --dir " + dir_.string());
+  const Outcome o = run_ctrfe("verify --dir " + dir_.string());
   EXPECT_EQ(o.status, 2) << o.out;
   EXPECT_NE(o.out.find("bad.toml: verification.case"), std::string::npos) << o.out;
 }

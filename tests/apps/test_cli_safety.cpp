@@ -21,17 +21,7 @@
 
 namespace {
 
-using cli_test::Child;
-using cli_test::Cli;
-using cli_test::ctrfe;
-using cli_test::last_line;
-using cli_test::Outcome;
-using cli_test::read_file;
-using cli_test::scene;
-using cli_test::spawn_ctrfe;
-using cli_test::wait_for;
-using cli_test::wait_for_text;
-namespace fs = std::filesystem;
+using namespace cli_test;
 using namespace std::chrono_literals;
 
 /// The folder's entries, sorted: what a refused or interrupted run left there.
@@ -52,7 +42,7 @@ const std::string k_small_shell = " --set shell.n_circ=8 --set shell.element_len
 TEST_F(Cli, OutputOnAFifoOrADeviceIsRefusedBeforeTheRunAndLeftAlone) {
   const fs::path fifo = dir_ / "dev.h5";
   ASSERT_EQ(mkfifo(fifo.c_str(), 0644), 0);
-  const Outcome o = ctrfe("run " + scene("robot_c") + " --out " + fifo.string());
+  const Outcome o = run_ctrfe("run " + scene("robot_c") + " --out " + fifo.string());
   EXPECT_EQ(o.status, 2) << o.out;
   EXPECT_TRUE(contains(o.out, fifo.string() + ": is a FIFO")) << o.out;
   EXPECT_TRUE(fs::is_fifo(fs::symlink_status(fifo)));
@@ -61,14 +51,14 @@ TEST_F(Cli, OutputOnAFifoOrADeviceIsRefusedBeforeTheRunAndLeftAlone) {
   // container): the same refusal, the node intact.
   const fs::path null = dir_ / "null.h5";
   if (mknod(null.c_str(), S_IFCHR | 0666, makedev(1, 3)) == 0) {
-    const Outcome d = ctrfe("run " + scene("robot_c") + " --out " + null.string());
+    const Outcome d = run_ctrfe("run " + scene("robot_c") + " --out " + null.string());
     EXPECT_EQ(d.status, 2) << d.out;
     EXPECT_TRUE(contains(d.out, "is a character device")) << d.out;
     EXPECT_TRUE(fs::is_character_file(fs::symlink_status(null)));
   }
   // The plot's path too: a folder where the PNG would go.
   fs::create_directory(dir_ / "p.png");
-  const Outcome p = ctrfe("run " + scene("robot_c") + " --out " + (dir_ / "p.h5").string());
+  const Outcome p = run_ctrfe("run " + scene("robot_c") + " --out " + (dir_ / "p.h5").string());
   EXPECT_EQ(p.status, 2) << p.out;
   EXPECT_TRUE(contains(p.out, "--out (its plot)")) << p.out;
   EXPECT_FALSE(fs::exists(dir_ / "p.h5"));
@@ -79,7 +69,7 @@ TEST_F(Cli, PlantedPartialLinksAreNotFollowed) {
   std::ofstream(victim) << "keep me";
   for (const char* name : {"sym.h5.partial", "sym.xdmf.partial", "sym.png.partial"})
     fs::create_symlink(victim, dir_ / name);
-  const Outcome o = ctrfe("run " + scene("robot_c") + " --out " + (dir_ / "sym.h5").string());
+  const Outcome o = run_ctrfe("run " + scene("robot_c") + " --out " + (dir_ / "sym.h5").string());
   ASSERT_EQ(o.status, 0) << o.out;
   EXPECT_EQ(read_file(victim), "keep me");
   for (const char* name : {"sym.h5", "sym.xdmf", "sym.png"})
@@ -93,13 +83,13 @@ TEST_F(Cli, PlantedPartialLinksAreNotFollowed) {
 TEST_F(Cli, ScenePathsStayInsideTheWorkingDirectory) {
   for (const std::string path : {"../../etc/x.h5", "/etc/x.h5", "results/../../x.h5"}) {
     for (const std::string command : {"run", "validate"}) {
-      const Outcome o = ctrfe(command + " " + scene("robot_c") + " --set 'output.file=\"" + path +
+      const Outcome o = run_ctrfe(command + " " + scene("robot_c") + " --set 'output.file=\"" + path +
                               "\"'");
       EXPECT_EQ(o.status, 2) << command << " " << path << ": " << o.out;
       EXPECT_TRUE(contains(o.out, "output.file")) << o.out;
     }
   }
-  const Outcome plot = ctrfe("validate " + scene("robot_c") + " --set 'output.plot=\"/tmp/x.png\"'");
+  const Outcome plot = run_ctrfe("validate " + scene("robot_c") + " --set 'output.plot=\"/tmp/x.png\"'");
   EXPECT_EQ(plot.status, 2) << plot.out;
   EXPECT_TRUE(contains(plot.out, "output.plot")) << plot.out;
   // A folder on the way that is a link leads out of it as well: robot_c.toml writes
@@ -136,7 +126,7 @@ TEST_F(Cli, AbsurdValuesAreRefusedByValidateAndRunNamingTheKey) {
     for (const std::string command : {"validate", "run"}) {
       const auto start = std::chrono::steady_clock::now();
       const std::string out = command == "run" ? " --out " + (dir_ / "x.h5").string() : "";
-      const Outcome o = ctrfe(command + " " + scene("robot_c") + " --set " + set + out);
+      const Outcome o = run_ctrfe(command + " " + scene("robot_c") + " --set " + set + out);
       EXPECT_EQ(o.status, 2) << set << ": " << o.out;
       EXPECT_TRUE(contains(o.out, key)) << set << ": " << o.out;
       EXPECT_LT(std::chrono::steady_clock::now() - start, 20s) << set << ": refused at once";
@@ -144,12 +134,12 @@ TEST_F(Cli, AbsurdValuesAreRefusedByValidateAndRunNamingTheKey) {
   }
   EXPECT_TRUE(fs::is_empty(dir_));
   // The work limits say what to change, and a limit can be raised.
-  const Outcome step = ctrfe("validate " + scene("robot_c") + " --set actuation.step_deg=1e-9");
+  const Outcome step = run_ctrfe("validate " + scene("robot_c") + " --set actuation.step_deg=1e-9");
   EXPECT_TRUE(contains(step.out, "limits.max_states")) << step.out;
-  const Outcome mesh = ctrfe("validate " + scene("tube_turn") + " --set shell.element_length=1e-4");
+  const Outcome mesh = run_ctrfe("validate " + scene("tube_turn") + " --set shell.element_length=1e-4");
   EXPECT_EQ(mesh.status, 2) << mesh.out;
   EXPECT_TRUE(contains(mesh.out, "limits.max_memory_mb")) << mesh.out;
-  const Outcome raised = ctrfe("validate " + scene("robot_c") +
+  const Outcome raised = run_ctrfe("validate " + scene("robot_c") +
                                " --set actuation.step_deg=0.0001 --set limits.max_states=8000000");
   EXPECT_EQ(raised.status, 0) << raised.out;
 }
@@ -179,7 +169,7 @@ TEST_F(Cli, ShellRunInterruptedLeavesACheckpointAndRefusesASecondWriter) {
   }
   const Child first = spawn_ctrfe(args, dir_ / "first.log");
   ASSERT_TRUE(wait_for_text(first, "[shell] step", 60s)) << read_file(dir_ / "first.log");
-  const Outcome second = ctrfe("run " + scene("tube_turn") + " --out " + out.string() + " " + sets +
+  const Outcome second = run_ctrfe("run " + scene("tube_turn") + " --out " + out.string() + " " + sets +
                                " --no-plot --json");
   EXPECT_EQ(second.status, 3) << second.out;
   EXPECT_TRUE(contains(second.out, "another ctrfe run")) << second.out;
@@ -191,7 +181,7 @@ TEST_F(Cli, ShellRunInterruptedLeavesACheckpointAndRefusesASecondWriter) {
   EXPECT_TRUE(contains(log, "interrupted by SIGTERM")) << log;
   EXPECT_TRUE(contains(log, "checkpoint")) << log;
   EXPECT_EQ(entries(dir_), (std::vector<std::string>{"first.log", "turn.checkpoint.h5"}));
-  const Outcome resumed = ctrfe("run " + scene("tube_turn") + " --out " + out.string() + " " +
+  const Outcome resumed = run_ctrfe("run " + scene("tube_turn") + " --out " + out.string() + " " +
                                 sets + " --no-plot --resume");
   ASSERT_EQ(resumed.status, 0) << resumed.out;
   EXPECT_EQ(entries(dir_), (std::vector<std::string>{"first.log", "turn.h5", "turn.xdmf"}));
@@ -217,7 +207,7 @@ TEST_F(Cli, KinematicRunInterruptedWritesNothing) {
 
 TEST_F(Cli, EveryFailureIsOneJsonObjectOnTheLastLine) {
   // Bad input: 2, with the file and key.
-  Outcome o = ctrfe("run " + scene("robot_c") + " --set actuation.step_deg=0 --json", true);
+  Outcome o = run_ctrfe("run " + scene("robot_c") + " --set actuation.step_deg=0 --json", true);
   EXPECT_EQ(o.status, 2);
   std::string j = last_line(o.out);
   EXPECT_EQ(j.front(), '{') << o.out;
@@ -226,11 +216,11 @@ TEST_F(Cli, EveryFailureIsOneJsonObjectOnTheLastLine) {
   EXPECT_TRUE(contains(j, "\"key\":\"actuation.step_deg\"")) << j;
   EXPECT_TRUE(contains(j, "\"file\":\"" + scene("robot_c") + "\"")) << j;
   // A command-line error: 2.
-  o = ctrfe("run " + scene("robot_c") + " --threads nine --json", true);
+  o = run_ctrfe("run " + scene("robot_c") + " --threads nine --json", true);
   EXPECT_EQ(o.status, 2);
   EXPECT_TRUE(contains(last_line(o.out), "\"kind\":\"usage\"")) << o.out;
   // A solver failure: 1 (one Newton iteration, no cuts, a tolerance no iterate meets).
-  o = ctrfe("run " + scene("tube_turn") + " --out " + (dir_ / "f.h5").string() + k_small_shell +
+  o = run_ctrfe("run " + scene("tube_turn") + " --out " + (dir_ / "f.h5").string() + k_small_shell +
                 " --set shell.max_newton_iterations=1 --set shell.max_cuts=0"
                 " --set shell.newton_tolerance=1e-14 --set shell.increment_tolerance=1e-14"
                 " --no-plot --json",
@@ -241,33 +231,42 @@ TEST_F(Cli, EveryFailureIsOneJsonObjectOnTheLastLine) {
   // An I/O failure: 3 (the output claimed by another process).
   {
     const ctrfe::OutputLock claim((dir_ / "busy.h5").string());
-    o = ctrfe("run " + scene("robot_c") + " --out " + (dir_ / "busy.h5").string() + " --json",
+    o = run_ctrfe("run " + scene("robot_c") + " --out " + (dir_ / "busy.h5").string() + " --json",
               true);
     EXPECT_EQ(o.status, 3) << o.out;
     EXPECT_TRUE(contains(last_line(o.out), "\"kind\":\"io\"")) << o.out;
   }
   // An unknown subcommand is named.
-  o = ctrfe("frobnicate --json");
+  o = run_ctrfe("frobnicate --json");
   EXPECT_EQ(o.status, 2);
   EXPECT_TRUE(contains(o.out, "unknown subcommand \"frobnicate\"")) << o.out;
 }
 
 TEST_F(Cli, ShellOnlyOptionsAreRefusedOnKinematicRuns) {
   for (const std::string option : {"--resume", "--stop-after 3", "--checkpoint-every 5"}) {
-    const Outcome o = ctrfe("run " + scene("robot_c") + " --out " + (dir_ / "k.h5").string() + " " +
+    const Outcome o = run_ctrfe("run " + scene("robot_c") + " --out " + (dir_ / "k.h5").string() + " " +
                             option);
     EXPECT_EQ(o.status, 2) << option << ": " << o.out;
     EXPECT_TRUE(contains(o.out, option.substr(0, option.find(' ')) + ": applies to shell runs"))
         << o.out;
   }
   EXPECT_TRUE(fs::is_empty(dir_));
+  // A verification scene writes no files: options about them are refused, not ignored.
+  const std::string check =
+      std::string(CTRFE_SOURCE_DIR) + "/scenes/verification/strip_small_tip_load.toml";
+  const Outcome out = run_ctrfe("run " + check + " --out " + (dir_ / "v.h5").string());
+  EXPECT_EQ(out.status, 2) << out.out;
+  EXPECT_TRUE(contains(out.out, "--out: ")) << out.out;
+  const Outcome verify = run_ctrfe("verify --filter no_such_case --json", true);
+  EXPECT_EQ(verify.status, 2) << verify.out;
+  EXPECT_TRUE(contains(last_line(verify.out), "\"key\":\"--filter\"")) << verify.out;
 }
 
 TEST_F(Cli, PlotRefusesOtherFormatVersionsAndWritesIntoAFolder) {
   const fs::path h5 = dir_ / "p.h5";
-  ASSERT_EQ(ctrfe("run " + scene("robot_b") + " --no-plot --out " + h5.string()).status, 0);
+  ASSERT_EQ(run_ctrfe("run " + scene("robot_b") + " --no-plot --out " + h5.string()).status, 0);
   fs::create_directory(dir_ / "figures");
-  Outcome o = ctrfe("plot " + h5.string() + " -o " + (dir_ / "figures").string());
+  Outcome o = run_ctrfe("plot " + h5.string() + " -o " + (dir_ / "figures").string());
   ASSERT_EQ(o.status, 0) << o.out;
   EXPECT_TRUE(fs::is_regular_file(dir_ / "figures" / "p.png"));
   EXPECT_TRUE(contains(o.out, (dir_ / "figures" / "p.png").string())) << o.out;
@@ -278,20 +277,20 @@ TEST_F(Cli, PlotRefusesOtherFormatVersionsAndWritesIntoAFolder) {
                            " -c \"import h5py; f = h5py.File('" + later.string() +
                            "', 'a'); f.attrs['format_version'] = 2; f.close()\"";
   ASSERT_EQ(std::system(edit.c_str()), 0);
-  o = ctrfe("plot " + later.string());
+  o = run_ctrfe("plot " + later.string());
   EXPECT_EQ(o.status, 2) << o.out;
   EXPECT_TRUE(contains(o.out, "format_version 2 is not supported")) << o.out;
   EXPECT_FALSE(fs::exists(dir_ / "later.png"));
 }
 
 TEST_F(Cli, HelpAndWarnings) {
-  const Outcome help = ctrfe("--help");
+  const Outcome help = run_ctrfe("--help");
   EXPECT_EQ(help.status, 0);
   EXPECT_TRUE(contains(help.out, "Exit status: 0 success; 1 a model or solver failure")) << help.out;
   EXPECT_FALSE(contains(help.out, "rod, shell models")) << help.out;
-  const Outcome run_help = ctrfe("run --help");
+  const Outcome run_help = run_ctrfe("run --help");
   EXPECT_FALSE(contains(run_help.out, "{false}")) << run_help.out;
-  const Outcome many = ctrfe("run " + scene("robot_b") + " --no-plot --threads 1000 --out " +
+  const Outcome many = run_ctrfe("run " + scene("robot_b") + " --no-plot --threads 1000 --out " +
                              (dir_ / "b.h5").string());
   EXPECT_EQ(many.status, 0) << many.out;
   EXPECT_TRUE(contains(many.out, "warning: --threads 1000 on a machine with")) << many.out;

@@ -36,13 +36,7 @@
 
 namespace {
 
-using cli_test::Child;
-using cli_test::last_line;
-using cli_test::read_file;
-using cli_test::scene;
-using cli_test::spawn_ctrfe;
-using cli_test::wait_for;
-namespace fs = std::filesystem;
+using namespace cli_test;
 using namespace std::chrono_literals;
 
 constexpr auto k_hang = 300s;
