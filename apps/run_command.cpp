@@ -21,6 +21,7 @@
 #include "core/exec/profiling.hpp"
 #include "core/kinematic/branch_tracer.hpp"
 #include "core/kinematic/kinematic_solver.hpp"
+#include "core/model/run_estimate.hpp"
 #include "core/kinematic/two_tube_scalar.hpp"
 #include "io/input_file.hpp"
 #include "io/results_writer.hpp"
@@ -294,6 +295,14 @@ int run_command(const RunOptions& o) {
 
   std::printf("ctrfe %s: %s (%s), %d thread%s\n", CTRFE_VERSION, scene.name.c_str(),
               to_string(scene.fidelity), exec::concurrency(), exec::concurrency() == 1 ? "" : "s");
+  const RunEstimate estimate = estimate_run(scene);
+  std::printf("estimate: %.0f %s%s, ~%.0f MiB of memory, ~%.1f MiB of results (limits: [limits] "
+              "in docs/scenes.md)\n",
+              estimate.states, scene.fidelity == Fidelity::shell ? "time steps" : "states",
+              scene.fidelity == Fidelity::shell
+                  ? (" on " + std::to_string(long(estimate.nodes)) + " nodes").c_str()
+                  : "",
+              std::ceil(estimate.memory_bytes / 1048576.0), estimate.output_bytes / 1048576.0);
   std::fflush(stdout);  // before the run's progress on stderr
   RunResult result;
   {

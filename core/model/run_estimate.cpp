@@ -10,7 +10,14 @@ namespace {
 
 constexpr double kKinematicBytesPerState = 400.0;
 constexpr double kKinematicBackboneSpacingDeg = 45.0;  // core/kinematic/kinematic_solver.cpp
-constexpr double kShellBytesPerNode = 8.0 * 1024.0;
+/// The process itself: code, libraries, the scene, the HDF5 library's buffers.
+constexpr double kProcessBytes = 32.0 * 1024.0 * 1024.0;
+/// Per shell node: the tangent's blocks, the element data, the Krylov and integrator vectors, plus
+/// a part that grows with the nodes around (the rod coarse space's ring operators). Fitted as an
+/// upper bound to the peak RSS of the tube turn (MITC4 16 and 64 around: 19.6 and 37 KB per node,
+/// MITC6 32 and 128 nodes around: 24.5 and 62 KB; docs/scenes.md, [limits]).
+constexpr double kShellBytesPerNode = 16.0 * 1024.0;
+constexpr double kShellBytesPerNodePerAround = 512.0;
 constexpr double kShellDofsPerNode = 6.0;
 constexpr double kBytesPerDouble = 8.0;
 /// Per stored state: alpha_m, alpha_L, tip position (3) and quaternion (4) and the time-series
@@ -19,9 +26,10 @@ constexpr double kStoredDoublesPerState = 20.0;
 
 double directions(const ActuationSweep& a) { return (a.cw ? 1.0 : 0.0) + (a.ccw ? 1.0 : 0.0); }
 
-/// States per sweep: the output grid and its end (snaps add two each, a handful per sweep).
+/// States per sweep: the output grid, its end, and two snaps (each adds the state it jumps to and
+/// the fold's; robot C has one per sweep).
 double grid_states(const ActuationSweep& a) {
-  return std::floor((a.to_deg - a.from_deg) / a.step_deg) + 2.0;
+  return std::floor((a.to_deg - a.from_deg) / a.step_deg) + 2.0 + 4.0;
 }
 
 RunEstimate kinematic(const Scene& scene) {
@@ -32,7 +40,8 @@ RunEstimate kinematic(const Scene& scene) {
   const double backbones =
       directions(a) * ((a.to_deg - a.from_deg) / kKinematicBackboneSpacingDeg + 4.0);
   const double backbone_bytes = backbones * scene.kinematic.backbone_points * 3 * kBytesPerDouble;
-  e.memory_bytes = e.states * (kKinematicBytesPerState + 2 * tubes * kBytesPerDouble) +
+  e.memory_bytes = kProcessBytes +
+                   e.states * (kKinematicBytesPerState + 2 * tubes * kBytesPerDouble) +
                    2 * backbone_bytes;
   e.output_bytes =
       e.states * (kStoredDoublesPerState + tubes) * kBytesPerDouble + backbone_bytes;
@@ -57,7 +66,9 @@ RunEstimate shell(const Scene& scene) {
                                   ? kShellDofsPerNode * 2.0 * around * kShellDofsPerNode *
                                         kBytesPerDouble
                                   : 0.0;
-  e.memory_bytes = e.nodes * (kShellBytesPerNode + factor_bytes);
+  e.memory_bytes =
+      kProcessBytes +
+      e.nodes * (kShellBytesPerNode + kShellBytesPerNodePerAround * around + factor_bytes);
   const double backbones =
       directions(a) * ((a.to_deg - a.from_deg) / o.backbone_every_deg + 2.0);
   const double backbone_bytes = backbones * stations * 3 * kBytesPerDouble;

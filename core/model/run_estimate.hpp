@@ -6,10 +6,11 @@
 /// scene whose estimate exceeds its [limits] (docs/scenes.md), so that a step of 1e-9 deg or an
 /// element of 1e-6 mm is a clear refusal instead of an hour of work ending in std::bad_alloc.
 ///
-/// The figures are upper-bound estimates of order of magnitude, not measurements: per state the
-/// kinematic sweeps keep the tip angles, the tip pose and the solver's point (about 400 bytes), per
-/// shell node the tangent's blocks, the Krylov and integrator vectors (about 8 KB with an
-/// iterative solver) plus, with the direct solver, a banded factor two rings wide.
+/// The figures are upper-bound estimates of order of magnitude, not measurements: 32 MiB for the
+/// process; per state the kinematic sweeps keep the tip angles, the tip pose and the solver's
+/// point (about 400 bytes); per shell node 16 KB + 0.5 KB per node around the tube (fitted above
+/// the peak memory measured on the tube turn, MITC4 and MITC6, 1,936 to 30,848 nodes) plus, with
+/// the direct solver, a banded factor two rings wide.
 
 #include <cstdint>
 #include <string>
