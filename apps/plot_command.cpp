@@ -139,7 +139,12 @@ int plot_command(const std::string& results_path, const std::string& png_path) {
     std::fprintf(stderr, "removed %s, left by a run that was killed while writing %s\n",
                  stale.c_str(), target.c_str());
   install_interrupt_handlers();
-  render_plot(results_path, target);
+  try {
+    render_plot(results_path, target);
+  } catch (const OutputWriteError&) {
+    throw_if_interrupted(("the plot " + target + " was not written").c_str());
+    throw;
+  }
   throw_if_interrupted(("the plot " + target + " was written").c_str());
   std::printf("plot: %s\n", target.c_str());
   return exit_success;

@@ -337,7 +337,14 @@ int run_command(const RunOptions& o) {
                 result.time_series.front().values.size(), max_lag_deg(result));
   std::printf("results: %s\nParaView backbones: %s\n", out.results.c_str(), out.xdmf.c_str());
   if (!out.png.empty()) {
-    render_plot(out.results, out.png);
+    try {
+      render_plot(out.results, out.png);
+    } catch (const OutputWriteError&) {
+      // Ctrl-C reaches the plotter too: then the failure is the interrupt's.
+      throw_if_interrupted(("results complete (" + out.results + "); the plot was not written")
+                               .c_str());
+      throw;
+    }
     std::printf("plot: %s\n", out.png.c_str());
   }
   if (o.profile) print_profile(result);

@@ -278,12 +278,24 @@ class Section {
 
 using MaterialMap = std::map<std::string, Material, std::less<>>;
 
+/// A scene's or a tube's name: it becomes part of file names (results/<name>.h5, at most 255
+/// bytes on common file systems) and of --set key paths.
+constexpr std::size_t k_max_name = 100;
+
+std::string read_name(const Section& s) {
+  const std::string name = s.string("name", std::nullopt, "a string of [A-Za-z0-9_-]+");
+  if (!is_bare_name(name) || name.size() > k_max_name) {
+    const std::string shown = name.size() > 40 ? name.substr(0, 40) + "..." : name;
+    s.fail("name", "must be a non-empty string of at most " + std::to_string(k_max_name) +
+                       " characters of [A-Za-z0-9_-] (got " + quote(shown) + ", " +
+                       std::to_string(name.size()) + " characters)");
+  }
+  return name;
+}
+
 void read_header(const Section& s, Scene& scene) {
   s.allow_only({"name", "description", "fidelity"});
-  scene.name = s.string("name", std::nullopt, "a string of [A-Za-z0-9_-]+");
-  if (!is_bare_name(scene.name)) {
-    s.fail("name", "must be a non-empty string of [A-Za-z0-9_-]+ (got " + quote(scene.name) + ")");
-  }
+  scene.name = read_name(s);
   scene.description = s.string("description", "");
   const std::string fidelity = s.choice("fidelity", {"kinematic", "rod", "shell"}, "kinematic");
   scene.fidelity = fidelity == "rod"     ? Fidelity::rod
@@ -396,10 +408,7 @@ Tube read_tube(const Section& s, const MaterialMap& materials) {
   s.allow_only({"name", "outer_diameter", "wall", "material", "base_position", "base_rotation_deg",
                 "segments"});
   Tube tube;
-  tube.name = s.string("name", std::nullopt, "a string of [A-Za-z0-9_-]+");
-  if (!is_bare_name(tube.name)) {
-    s.fail("name", "must be a non-empty string of [A-Za-z0-9_-]+ (got " + quote(tube.name) + ")");
-  }
+  tube.name = read_name(s);
   tube.outer_diameter = s.number("outer_diameter", closed_interval(0.01, 100.0));
   tube.wall = read_wall(s, tube.outer_diameter);
   tube.material = lookup_material(s, materials);

@@ -394,7 +394,14 @@ TEST(SceneLoaderRejects, OutOfRangeNumbers) {
 
 TEST(SceneLoaderRejects, BadWords) {
   EXPECT_TRUE(rejected(edit(two_tubes, "name = \"two_tubes\"", "name = \"two tubes\""),
-                       "scene.name", "[A-Za-z0-9_-]+"));
+                       "scene.name", "characters of [A-Za-z0-9_-]"));
+  // Names become file names (at most 255 bytes): 100 characters at most.
+  EXPECT_TRUE(rejected(
+      edit(two_tubes, "name = \"two_tubes\"", "name = \"" + std::string(101, 'x') + "\""),
+      "scene.name", "at most 100 characters of [A-Za-z0-9_-] (got \"" + std::string(40, 'x') +
+                        "...\", 101 characters)"));
+  EXPECT_TRUE(rejected(edit(two_tubes, "name = \"inner\"", "name = \"" + std::string(200, 'y') + "\""),
+                       "tubes[1].name", "at most 100 characters"));
   EXPECT_TRUE(rejected(edit(two_tubes, "fidelity = \"kinematic\"", "fidelity = \"fem\""),
                        "scene.fidelity", "\"kinematic\", \"rod\", \"shell\""));
   EXPECT_TRUE(rejected(edit(two_tubes, "tube = \"inner\"", "tube = \"middle\""), "actuation.tube",
