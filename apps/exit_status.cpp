@@ -37,7 +37,9 @@ ErrorReport report_current_exception() {
 }
 
 std::string json_error(const ErrorReport& r) {
-  const auto text_or_null = [](const std::string& s) { return s.empty() ? "null" : json_quoted(s); };
+  const auto text_or_null = [](const std::string& s) {
+    return s.empty() ? "null" : json_quoted(s);
+  };
   return "{\"error\":" + json_quoted(r.message) + ",\"kind\":" + json_quoted(r.kind) +
          ",\"exit\":" + std::to_string(r.status) + ",\"file\":" + text_or_null(r.file) +
          ",\"key\":" + text_or_null(r.key) + "}";

@@ -35,8 +35,8 @@ int interrupt_signal() { return static_cast<int>(g_signal); }
 void throw_if_interrupted(const char* what) {
   const int s = interrupt_signal();
   if (s == 0) return;
-  throw Interrupted(s, std::string("interrupted by ") + (s == SIGINT ? "SIGINT" : "SIGTERM") +
-                           ": " + what);
+  throw Interrupted(
+      s, std::string("interrupted by ") + (s == SIGINT ? "SIGINT" : "SIGTERM") + ": " + what);
 }
 
 }  // namespace ctrfe::app

@@ -50,8 +50,9 @@ int report(const ctrfe::app::ErrorReport& r, bool json) {
 int main(int argc, char** argv) {
   using namespace ctrfe;
   const bool json = asks_for_json(argc, argv);
-  CLI::App cli{"ctrfe: concentric-tube continuum robot simulation (kinematic and shell models; "
-               "the rod model is planned)"};
+  CLI::App cli{
+      "ctrfe: concentric-tube continuum robot simulation (kinematic and shell models; "
+      "the rod model is planned)"};
   cli.require_subcommand(1);
   cli.footer(k_exit_codes);
   cli.set_version_flag("--version", std::string(CTRFE_VERSION));
@@ -74,7 +75,8 @@ int main(int argc, char** argv) {
   run_cmd->add_flag("--json", run.json, "Print a JSON summary as the last line of standard output");
   run_cmd->add_flag("--profile", run.profile,
                     "Print and store time and calls per kernel and phase");
-  run_cmd->add_flag_callback("--no-plot", [&run] { run.plot = false; }, "Do not render the PNG plot");
+  run_cmd->add_flag_callback(
+      "--no-plot", [&run] { run.plot = false; }, "Do not render the PNG plot");
   run_cmd->add_flag("--resume", run.resume,
                     "Shell runs: go on from the checkpoint beside the results file");
   auto* checkpoint_every =
@@ -134,7 +136,8 @@ int main(int argc, char** argv) {
     const int code = cli.exit(e);  // prints help, the version, or the parse error
     if (code == 0) return 0;
     if (json)
-      std::printf("%s\n", app::json_error({app::exit_bad_input, "usage", e.what(), "", ""}).c_str());
+      std::printf("%s\n",
+                  app::json_error({app::exit_bad_input, "usage", e.what(), "", ""}).c_str());
     return app::exit_bad_input;
   }
 

@@ -55,8 +55,8 @@ std::string run_plotter(const std::string& results_path, const std::string& png_
   argv.push_back(nullptr);
   int pipe_fd[2];
   if (::pipe2(pipe_fd, O_CLOEXEC) != 0)
-    throw OutputWriteError(png_path, std::string("cannot start the plotter (") +
-                                         std::strerror(errno) + ")");
+    throw OutputWriteError(png_path,
+                           std::string("cannot start the plotter (") + std::strerror(errno) + ")");
   posix_spawn_file_actions_t actions;
   posix_spawn_file_actions_init(&actions);
   posix_spawn_file_actions_adddup2(&actions, pipe_fd[1], STDOUT_FILENO);
@@ -67,8 +67,8 @@ std::string run_plotter(const std::string& results_path, const std::string& png_
   ::close(pipe_fd[1]);
   if (spawned != 0) {
     ::close(pipe_fd[0]);
-    throw OutputWriteError(png_path, "cannot start the plotter " + python + " (" +
-                                         std::strerror(spawned) + ")");
+    throw OutputWriteError(
+        png_path, "cannot start the plotter " + python + " (" + std::strerror(spawned) + ")");
   }
   std::string png;
   char buffer[65536];
@@ -92,14 +92,14 @@ std::string run_plotter(const std::string& results_path, const std::string& png_
   while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
   }
   if (too_large)
-    throw OutputWriteError(png_path, "the plotter wrote more than " +
-                                         std::to_string(k_max_png_bytes) + " bytes");
+    throw OutputWriteError(
+        png_path, "the plotter wrote more than " + std::to_string(k_max_png_bytes) + " bytes");
   if (!WIFEXITED(status) || WEXITSTATUS(status) != 0)
-    throw OutputWriteError(png_path, "the plotter " + script + " failed (" +
-                                         (WIFEXITED(status)
-                                              ? "exit " + std::to_string(WEXITSTATUS(status))
-                                              : "signal " + std::to_string(WTERMSIG(status))) +
-                                         "); the plot was not written");
+    throw OutputWriteError(png_path,
+                           "the plotter " + script + " failed (" +
+                               (WIFEXITED(status) ? "exit " + std::to_string(WEXITSTATUS(status))
+                                                  : "signal " + std::to_string(WTERMSIG(status))) +
+                               "); the plot was not written");
   static const std::string signature("\x89PNG\r\n\x1a\n", 8);
   if (png.compare(0, signature.size(), signature) != 0)
     throw OutputWriteError(png_path, "the plotter's output is not a PNG; the plot was not written");
@@ -130,8 +130,8 @@ int plot_command(const std::string& results_path, const std::string& png_path) {
   if (target.empty()) {
     target = fs::path(results_path).replace_extension(".png").string();
   } else if (fs::is_directory(target)) {
-    target = (fs::path(target) / fs::path(results_path).filename().replace_extension(".png"))
-                 .string();
+    target =
+        (fs::path(target) / fs::path(results_path).filename().replace_extension(".png")).string();
   }
   check_output_path(target, png_path.empty() ? "plot" : "-o", PathOrigin::command_line);
   const OutputLock claim(target);

@@ -21,8 +21,8 @@
 #include "core/exec/profiling.hpp"
 #include "core/kinematic/branch_tracer.hpp"
 #include "core/kinematic/kinematic_solver.hpp"
-#include "core/model/run_estimate.hpp"
 #include "core/kinematic/two_tube_scalar.hpp"
+#include "core/model/run_estimate.hpp"
 #include "io/input_file.hpp"
 #include "io/results_writer.hpp"
 #include "io/safe_output.hpp"
@@ -192,8 +192,8 @@ std::optional<RunResult> run_shell_fidelity(const RunOptions& o, const Scene& sc
   control.checkpoint_every_s = o.checkpoint_every_s > 0.0 ? o.checkpoint_every_s : 1e300;
   control.checkpoint = [&checkpoint](const kernels::ShellCheckpoint& c) {
     if (const auto where = first_non_finite(c.partial))
-      throw ModelFailure("the run produced a non-finite value at " + *where +
-                         " (t " + std::to_string(c.time) + " s); no checkpoint written");
+      throw ModelFailure("the run produced a non-finite value at " + *where + " (t " +
+                         std::to_string(c.time) + " s); no checkpoint written");
     save_shell_checkpoint(checkpoint, c);
     std::fprintf(stderr, "[shell] checkpoint at t %.4f s: %s\n", c.time, checkpoint.c_str());
   };
@@ -212,8 +212,10 @@ std::optional<RunResult> run_shell_fidelity(const RunOptions& o, const Scene& sc
       throw InputFileError(checkpoint, std::string("--resume: ") + e.what());
     }
     if (from.scene_text != scene.resolved_text)
-      throw UsageError("--resume", checkpoint + " is a checkpoint of another scene (or other "
-                                                "--set overrides) than " + o.scene_path);
+      throw UsageError("--resume", checkpoint +
+                                       " is a checkpoint of another scene (or other "
+                                       "--set overrides) than " +
+                                       o.scene_path);
     std::fprintf(stderr, "[shell] resuming from %s at t %.4f s (step %ld)\n", checkpoint.c_str(),
                  from.time, from.steps);
     control.resume = &from;
@@ -230,20 +232,18 @@ std::optional<RunResult> run_shell_fidelity(const RunOptions& o, const Scene& sc
     throw ModelFailure(message);
   }
   if (stopped) {
-    const std::string where = "stopped after step " +
-                              std::to_string(result.time_series.empty()
-                                                 ? 0
-                                                 : long(result.time_series.front().values.size()) -
-                                                       1) +
-                              "; checkpoint " + checkpoint +
-                              " (its partial results are readable); go on with --resume";
+    const std::string where =
+        "stopped after step " +
+        std::to_string(
+            result.time_series.empty() ? 0 : long(result.time_series.front().values.size()) - 1) +
+        "; checkpoint " + checkpoint + " (its partial results are readable); go on with --resume";
     throw_if_interrupted(where.c_str());
     std::printf("%s\n", where.c_str());
     if (o.json)
-      std::printf("{\"fidelity\":\"shell\",\"scene\":%s,\"stopped\":true,\"steps\":%ld,"
-                  "\"checkpoint\":%s}\n",
-                  json_quoted(scene.name).c_str(), o.stop_after_steps,
-                  json_quoted(checkpoint).c_str());
+      std::printf(
+          "{\"fidelity\":\"shell\",\"scene\":%s,\"stopped\":true,\"steps\":%ld,"
+          "\"checkpoint\":%s}\n",
+          json_quoted(scene.name).c_str(), o.stop_after_steps, json_quoted(checkpoint).c_str());
     return std::nullopt;
   }
   return result;
@@ -255,10 +255,10 @@ int run_command(const RunOptions& o) {
   if (is_verification_scene(o.scene_path)) {
     // A verification scene runs its case and reports its rows, as `ctrfe verify` does; it writes
     // no files, so the options about them would be silently ignored.
-    const char* option = !o.out.empty()                ? "--out"
-                         : !o.fidelity.empty()         ? "--fidelity"
-                         : o.resume                    ? "--resume"
-                         : o.stop_after_steps >= 0     ? "--stop-after"
+    const char* option = !o.out.empty()                 ? "--out"
+                         : !o.fidelity.empty()          ? "--fidelity"
+                         : o.resume                     ? "--resume"
+                         : o.stop_after_steps >= 0      ? "--stop-after"
                          : o.checkpoint_every_requested ? "--checkpoint-every"
                                                         : nullptr;
     if (option)
@@ -296,13 +296,14 @@ int run_command(const RunOptions& o) {
   std::printf("ctrfe %s: %s (%s), %d thread%s\n", CTRFE_VERSION, scene.name.c_str(),
               to_string(scene.fidelity), exec::concurrency(), exec::concurrency() == 1 ? "" : "s");
   const RunEstimate estimate = estimate_run(scene);
-  std::printf("estimate: %.0f %s%s, ~%.0f MiB of memory, ~%.1f MiB of results (limits: [limits] "
-              "in docs/scenes.md)\n",
-              estimate.states, scene.fidelity == Fidelity::shell ? "time steps" : "states",
-              scene.fidelity == Fidelity::shell
-                  ? (" on " + std::to_string(long(estimate.nodes)) + " nodes").c_str()
-                  : "",
-              std::ceil(estimate.memory_bytes / 1048576.0), estimate.output_bytes / 1048576.0);
+  std::printf(
+      "estimate: %.0f %s%s, ~%.0f MiB of memory, ~%.1f MiB of results (limits: [limits] "
+      "in docs/scenes.md)\n",
+      estimate.states, scene.fidelity == Fidelity::shell ? "time steps" : "states",
+      scene.fidelity == Fidelity::shell
+          ? (" on " + std::to_string(long(estimate.nodes)) + " nodes").c_str()
+          : "",
+      std::ceil(estimate.memory_bytes / 1048576.0), estimate.output_bytes / 1048576.0);
   std::fflush(stdout);  // before the run's progress on stderr
   RunResult result;
   {
@@ -341,8 +342,8 @@ int run_command(const RunOptions& o) {
       render_plot(out.results, out.png);
     } catch (const OutputWriteError&) {
       // Ctrl-C reaches the plotter too: then the failure is the interrupt's.
-      throw_if_interrupted(("results complete (" + out.results + "); the plot was not written")
-                               .c_str());
+      throw_if_interrupted(
+          ("results complete (" + out.results + "); the plot was not written").c_str());
       throw;
     }
     std::printf("plot: %s\n", out.png.c_str());

@@ -57,8 +57,8 @@ std::string read_regular_file(const std::string& path, std::size_t max_bytes) {
   }
   ::close(fd);
   if (done > max_bytes)
-    throw InputFileError(path, "is larger than the limit of " + std::to_string(max_bytes) +
-                                   " bytes");
+    throw InputFileError(path,
+                         "is larger than the limit of " + std::to_string(max_bytes) + " bytes");
   text.resize(done);
   return text;
 }

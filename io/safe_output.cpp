@@ -48,13 +48,13 @@ void check_parents(const fs::path& path, const std::string& key, PathOrigin orig
     prefix /= part;
     if (part == "/" || part.empty()) continue;
     struct stat st {};
-    const int rc = origin == PathOrigin::scene ? ::lstat(prefix.c_str(), &st)
-                                               : ::stat(prefix.c_str(), &st);
+    const int rc =
+        origin == PathOrigin::scene ? ::lstat(prefix.c_str(), &st) : ::stat(prefix.c_str(), &st);
     if (rc != 0) {
       if (errno == ENOENT) return;  // created when written
-      throw OutputPathError(path.string(), key,
-                            "folder " + prefix.string() + " cannot be examined (" +
-                                system_reason() + ")");
+      throw OutputPathError(
+          path.string(), key,
+          "folder " + prefix.string() + " cannot be examined (" + system_reason() + ")");
     }
     if (origin == PathOrigin::scene && S_ISLNK(st.st_mode))
       throw OutputPathError(path.string(), key,
@@ -80,8 +80,8 @@ void create_parents(const fs::path& path) {
                               prefix.string() + " exists and is not a folder");
       continue;
     }
-    throw OutputWriteError(path.string(),
-                           "cannot create folder " + prefix.string() + " (" + system_reason() + ")");
+    throw OutputWriteError(
+        path.string(), "cannot create folder " + prefix.string() + " (" + system_reason() + ")");
   }
 }
 
@@ -145,8 +145,8 @@ void write_file_atomically(const std::string& path, std::string_view bytes) {
   std::string temporary = path + ".partial-XXXXXX";
   const int fd = ::mkostemp(temporary.data(), O_CLOEXEC);
   if (fd < 0)
-    throw OutputWriteError(path, "cannot create a temporary file beside it (" + system_reason() +
-                                     ")");
+    throw OutputWriteError(path,
+                           "cannot create a temporary file beside it (" + system_reason() + ")");
   const auto discard = [&temporary] { ::unlink(temporary.c_str()); };
   try {
     write_all(fd, bytes, path);
@@ -196,8 +196,8 @@ OutputLock::OutputLock(const std::string& path) : lock_path_(path + ".lock") {
     if (fd_ < 0) {
       if (errno == ELOOP)
         throw OutputPathError(lock_path_, "output lock", "is a symbolic link; remove it");
-      throw OutputWriteError(lock_path_, "cannot open the output's lock file (" +
-                                             system_reason() + ")");
+      throw OutputWriteError(lock_path_,
+                             "cannot open the output's lock file (" + system_reason() + ")");
     }
     struct stat st {};
     if (::fstat(fd_, &st) != 0 || !S_ISREG(st.st_mode) || st.st_nlink != 1) {
@@ -214,8 +214,9 @@ OutputLock::OutputLock(const std::string& path) : lock_path_(path + ".lock") {
       fd_ = -1;
       const std::string holder = n > 0 ? std::string(pid, std::size_t(n)) : std::string("?");
       throw OutputWriteError(path, "is being written by another ctrfe run (pid " + holder +
-                                       ", lock " + lock_path_ + "); wait for it or choose "
-                                                                "another --out");
+                                       ", lock " + lock_path_ +
+                                       "); wait for it or choose "
+                                       "another --out");
     }
     struct stat now {};
     if (::lstat(lock_path_.c_str(), &now) == 0 && now.st_dev == st.st_dev &&

@@ -18,11 +18,10 @@
 ///   given the same output is refused while the first holds it; the claim's holder removes the
 ///   temporary files that a killed run left beside the target (and says so).
 
+#include <stdexcept>
 #include <string>
 #include <string_view>
 #include <vector>
-
-#include <stdexcept>
 
 namespace ctrfe {
 
@@ -35,7 +34,8 @@ enum class PathOrigin { command_line, scene };
 class OutputPathError : public std::runtime_error {
  public:
   OutputPathError(std::string path, std::string key, const std::string& why)
-      : std::runtime_error(key + ": " + path + ": " + why), path_(std::move(path)),
+      : std::runtime_error(key + ": " + path + ": " + why),
+        path_(std::move(path)),
         key_(std::move(key)) {}
   const std::string& path() const { return path_; }
   const std::string& key() const { return key_; }

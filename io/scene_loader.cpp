@@ -357,10 +357,11 @@ Segment read_segment(const Section& s, double outer_diameter) {
     }
     // A planar arc longer than its circle overlaps itself.
     if (seg.length / seg.radius > 2.0 * std::numbers::pi) {
-      s.fail("length", "a curved segment may turn at most one full circle: length / radius must "
-                       "be <= 2 pi (got " +
-                           format_number(seg.length) + " / " + format_number(seg.radius) + " = " +
-                           format_number(seg.length / seg.radius) + ")");
+      s.fail("length",
+             "a curved segment may turn at most one full circle: length / radius must "
+             "be <= 2 pi (got " +
+                 format_number(seg.length) + " / " + format_number(seg.radius) + " = " +
+                 format_number(seg.length / seg.radius) + ")");
     }
   } else if (s.find("radius") != nullptr) {
     s.fail("radius", "not allowed on a straight segment (only kind = \"curved\" has a radius)");
@@ -413,8 +414,8 @@ Tube read_tube(const Section& s, const MaterialMap& materials) {
   tube.wall = read_wall(s, tube.outer_diameter);
   tube.material = lookup_material(s, materials);
   tube.base_position = s.number("base_position", closed_interval(-10000.0, 10000.0), 0.0);
-  tube.base_rotation =
-      s.number("base_rotation_deg", closed_interval(-3600.0, 3600.0), 0.0) * std::numbers::pi / 180.0;
+  tube.base_rotation = s.number("base_rotation_deg", closed_interval(-3600.0, 3600.0), 0.0) *
+                       std::numbers::pi / 180.0;
   tube.segments = read_segments(s, tube.outer_diameter);
   check_tip_beyond_front_plate(s, tube);
   return tube;
@@ -618,9 +619,9 @@ void check_limits(const Section& top, const Scene& scene) {
                  format_number(scene.actuation.step_deg * e.states / l.max_states) +
                  ") or raise limits.max_states");
   }
-  const std::string drivers = shell ? "shell.n_circ and shell.element_length (" +
-                                          format_number(e.nodes) + " nodes)"
-                                    : "actuation.step_deg and kinematic.backbone_points";
+  const std::string drivers =
+      shell ? "shell.n_circ and shell.element_length (" + format_number(e.nodes) + " nodes)"
+            : "actuation.step_deg and kinematic.backbone_points";
   const std::string key = shell ? "shell.element_length" : "actuation.step_deg";
   if (e.memory_bytes / mib > l.max_memory_mb) {
     top.fail(key, "the run needs ~" + format_number(std::round(e.memory_bytes / mib)) +

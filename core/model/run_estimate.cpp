@@ -43,8 +43,7 @@ RunEstimate kinematic(const Scene& scene) {
   e.memory_bytes = kProcessBytes +
                    e.states * (kKinematicBytesPerState + 2 * tubes * kBytesPerDouble) +
                    2 * backbone_bytes;
-  e.output_bytes =
-      e.states * (kStoredDoublesPerState + tubes) * kBytesPerDouble + backbone_bytes;
+  e.output_bytes = e.states * (kStoredDoublesPerState + tubes) * kBytesPerDouble + backbone_bytes;
   return e;
 }
 
@@ -62,15 +61,12 @@ RunEstimate shell(const Scene& scene) {
   e.nodes = around * stations;
   e.states = directions(a) * grid_states(a);
   // A banded factor: each node's DOFs couple to two stations of DOFs on either side.
-  const double factor_bytes = o.linear_solver == "direct"
-                                  ? kShellDofsPerNode * 2.0 * around * kShellDofsPerNode *
-                                        kBytesPerDouble
-                                  : 0.0;
-  e.memory_bytes =
-      kProcessBytes +
-      e.nodes * (kShellBytesPerNode + kShellBytesPerNodePerAround * around + factor_bytes);
-  const double backbones =
-      directions(a) * ((a.to_deg - a.from_deg) / o.backbone_every_deg + 2.0);
+  const double factor_bytes = o.linear_solver == "direct" ? kShellDofsPerNode * 2.0 * around *
+                                                                kShellDofsPerNode * kBytesPerDouble
+                                                          : 0.0;
+  e.memory_bytes = kProcessBytes + e.nodes * (kShellBytesPerNode +
+                                              kShellBytesPerNodePerAround * around + factor_bytes);
+  const double backbones = directions(a) * ((a.to_deg - a.from_deg) / o.backbone_every_deg + 2.0);
   const double backbone_bytes = backbones * stations * 3 * kBytesPerDouble;
   // The checkpoint: configuration, directors' frames, velocity and acceleration.
   const double checkpoint_bytes = e.nodes * 24.0 * kBytesPerDouble;

@@ -82,7 +82,9 @@ double max_hysteresis_deg(const RunResult& result) {
 
 namespace {
 
-std::string at(const std::string& where, std::size_t i) { return where + "[" + std::to_string(i) + "]"; }
+std::string at(const std::string& where, std::size_t i) {
+  return where + "[" + std::to_string(i) + "]";
+}
 
 std::optional<std::string> scan(const std::vector<double>& values, const std::string& where) {
   for (std::size_t i = 0; i < values.size(); ++i)

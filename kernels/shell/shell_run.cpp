@@ -252,9 +252,9 @@ RunResult run_shell(const Scene& scene, const ShellRunControl& control) {
     }
     const bool unfinished = rec.time < end_time - 1e-12;
     const bool stop =
-        unfinished && ((control.stop_after_steps >= 0 && step >= control.stop_after_steps &&
-                        rec.step > 0) ||
-                       (control.cancelled && control.cancelled()));
+        unfinished &&
+        ((control.stop_after_steps >= 0 && step >= control.stop_after_steps && rec.step > 0) ||
+         (control.cancelled && control.cancelled()));
     if (control.checkpoint && rec.step > 0 && rec.time < end_time - 1e-12 &&
         (stop || elapsed() - last_checkpoint >= control.checkpoint_every_s)) {
       last_checkpoint = elapsed();

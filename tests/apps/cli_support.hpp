@@ -3,8 +3,8 @@
 // Running the `ctrfe` executable from a test: to completion (ctrfe), or in the background to signal
 // it (spawn_ctrfe), and a fresh folder per test (Cli).
 
-#include <gtest/gtest.h>
 #include <fcntl.h>
+#include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -65,7 +65,6 @@ class Cli : public ::testing::Test {
   void TearDown() override { fs::remove_all(dir_); }
   fs::path dir_;
 };
-
 
 inline std::string read_file(const fs::path& p) {
   std::ifstream in(p, std::ios::binary);

@@ -25,7 +25,7 @@ using namespace cli_test;
 TEST_F(Cli, RunWritesResultsPlotAndJson) {
   const fs::path h5 = dir_ / "c.h5";
   const Outcome o = run_ctrfe("run " + scene("robot_c") + " --out " + h5.string() +
-                          " --set kinematic.motor_relation=paper --json --threads 2");
+                              " --set kinematic.motor_relation=paper --json --threads 2");
   ASSERT_EQ(o.status, 0) << o.out;
   const std::string json = last_line(o.out);
   ASSERT_EQ(json.front(), '{') << json;
@@ -52,8 +52,8 @@ TEST_F(Cli, RunWritesResultsPlotAndJson) {
 }
 
 TEST_F(Cli, NoSnapGivesJsonNull) {
-  const Outcome o =
-      run_ctrfe("run " + scene("robot_a") + " --out " + (dir_ / "a.h5").string() + " --no-plot --json");
+  const Outcome o = run_ctrfe("run " + scene("robot_a") + " --out " + (dir_ / "a.h5").string() +
+                              " --no-plot --json");
   ASSERT_EQ(o.status, 0) << o.out;
   EXPECT_NE(last_line(o.out).find("\"snap_cw_deg\":null"), std::string::npos) << o.out;
   EXPECT_FALSE(fs::exists(dir_ / "a.png"));
@@ -61,7 +61,7 @@ TEST_F(Cli, NoSnapGivesJsonNull) {
 
 TEST_F(Cli, ProfilePrintsLabelsAndPhases) {
   const Outcome o = run_ctrfe("run " + scene("robot_b") + " --out " + (dir_ / "b.h5").string() +
-                          " --no-plot --profile");
+                              " --no-plot --profile");
   ASSERT_EQ(o.status, 0) << o.out;
   EXPECT_NE(o.out.find("kinematic::sweep"), std::string::npos) << o.out;
   EXPECT_NE(o.out.find("solve/kinematic"), std::string::npos) << o.out;
@@ -82,7 +82,7 @@ TEST_F(Cli, BadSceneNamesFileAndKeyAndWritesNothing) {
 
 TEST_F(Cli, BadOverrideIsRejected) {
   const Outcome o = run_ctrfe("run " + scene("robot_c") + " --out " + (dir_ / "x.h5").string() +
-                          " --set actuation.step_deg=-1");
+                              " --set actuation.step_deg=-1");
   EXPECT_EQ(o.status, 2) << o.out;
   EXPECT_NE(o.out.find("actuation.step_deg"), std::string::npos) << o.out;
   EXPECT_TRUE(fs::is_empty(dir_));
@@ -113,9 +113,10 @@ TEST_F(Cli, UnavailableFidelityIsABadInput) {
 // rotation shows as a whole step, 1 deg). The results hold the time series, one row per state.
 TEST_F(Cli, ShellRunTurnsAFreeTubeWithItsBaseAndWritesTheTimeSeries) {
   const fs::path h5 = dir_ / "t.h5";
-  const Outcome o = run_ctrfe("run " + scene("tube_turn") + " --out " + h5.string() +
-                          " --set actuation.to_deg=30 --set 'actuation.directions=[\"cw\",\"ccw\"]'"
-                          " --set shell.n_circ=8 --set shell.element_length=5 --json");
+  const Outcome o =
+      run_ctrfe("run " + scene("tube_turn") + " --out " + h5.string() +
+                " --set actuation.to_deg=30 --set 'actuation.directions=[\"cw\",\"ccw\"]'"
+                " --set shell.n_circ=8 --set shell.element_length=5 --json");
   ASSERT_EQ(o.status, 0) << o.out;
   EXPECT_NE(o.out.find("[shell] step 60/60"), std::string::npos) << o.out;  // progress, last step
   EXPECT_NE(last_line(o.out).find("\"fidelity\":\"shell\""), std::string::npos) << o.out;
@@ -139,9 +140,9 @@ TEST_F(Cli, ShellRunTurnsAFreeTubeWithItsBaseAndWritesTheTimeSeries) {
   // Rayleigh damping follow the base as well, on a different (less damped) transient.
   const fs::path h5b = dir_ / "t_rho.h5";
   const Outcome b = run_ctrfe("run " + scene("tube_turn") + " --out " + h5b.string() +
-                          " --set actuation.to_deg=30 --set shell.n_circ=8 --set "
-                          "shell.element_length=5 --set shell.scheme=rho-bathe --set "
-                          "shell.rho_infinity=0.5 --set shell.rayleigh_beta=1e-6 --no-plot");
+                              " --set actuation.to_deg=30 --set shell.n_circ=8 --set "
+                              "shell.element_length=5 --set shell.scheme=rho-bathe --set "
+                              "shell.rho_infinity=0.5 --set shell.rayleigh_beta=1e-6 --no-plot");
   ASSERT_EQ(b.status, 0) << b.out;
   const ctrfe::RunResult rb = ctrfe::read_results(h5b.string());
   std::map<std::string, std::vector<double>> sb;
@@ -168,7 +169,7 @@ TEST_F(Cli, ShellRunStoppedAndResumedRepeatsTheUninterruptedRun) {
     const fs::path out = dir_ / ("part" + std::to_string(stop) + ".h5");
     const fs::path checkpoint = dir_ / ("part" + std::to_string(stop) + ".checkpoint.h5");
     const Outcome first = run_ctrfe("run " + scene("tube_turn") + s + " --out " + out.string() +
-                                " --stop-after " + std::to_string(stop));
+                                    " --stop-after " + std::to_string(stop));
     ASSERT_EQ(first.status, 0) << first.out;
     EXPECT_FALSE(fs::exists(out));
     ASSERT_TRUE(fs::exists(checkpoint)) << first.out;
@@ -176,8 +177,8 @@ TEST_F(Cli, ShellRunStoppedAndResumedRepeatsTheUninterruptedRun) {
     ASSERT_FALSE(partial.time_series.empty());
     EXPECT_EQ(partial.time_series.front().values.size(), std::size_t(stop) + 1);
     // Another run's overrides cannot resume it.
-    const Outcome other = run_ctrfe("run " + scene("tube_turn") + s + " --set shell.n_circ=9 --out " +
-                                out.string() + " --resume");
+    const Outcome other = run_ctrfe("run " + scene("tube_turn") + s +
+                                    " --set shell.n_circ=9 --out " + out.string() + " --resume");
     EXPECT_EQ(other.status, 2) << other.out;
     EXPECT_NE(other.out.find("another scene"), std::string::npos) << other.out;
     const Outcome second =
@@ -200,7 +201,7 @@ TEST_F(Cli, ShellRunStoppedAndResumedRepeatsTheUninterruptedRun) {
     EXPECT_EQ(resumed.backbones.size(), reference.backbones.size());
   }
   const Outcome none = run_ctrfe("run " + scene("tube_turn") + s + " --out " +
-                             (dir_ / "none.h5").string() + " --resume");
+                                 (dir_ / "none.h5").string() + " --resume");
   EXPECT_EQ(none.status, 2) << none.out;
   EXPECT_NE(none.out.find("no checkpoint"), std::string::npos) << none.out;
 }

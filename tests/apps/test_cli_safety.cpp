@@ -83,13 +83,14 @@ TEST_F(Cli, PlantedPartialLinksAreNotFollowed) {
 TEST_F(Cli, ScenePathsStayInsideTheWorkingDirectory) {
   for (const std::string path : {"../../etc/x.h5", "/etc/x.h5", "results/../../x.h5"}) {
     for (const std::string command : {"run", "validate"}) {
-      const Outcome o = run_ctrfe(command + " " + scene("robot_c") + " --set 'output.file=\"" + path +
-                              "\"'");
+      const Outcome o =
+          run_ctrfe(command + " " + scene("robot_c") + " --set 'output.file=\"" + path + "\"'");
       EXPECT_EQ(o.status, 2) << command << " " << path << ": " << o.out;
       EXPECT_TRUE(contains(o.out, "output.file")) << o.out;
     }
   }
-  const Outcome plot = run_ctrfe("validate " + scene("robot_c") + " --set 'output.plot=\"/tmp/x.png\"'");
+  const Outcome plot =
+      run_ctrfe("validate " + scene("robot_c") + " --set 'output.plot=\"/tmp/x.png\"'");
   EXPECT_EQ(plot.status, 2) << plot.out;
   EXPECT_TRUE(contains(plot.out, "output.plot")) << plot.out;
   // A folder on the way that is a link leads out of it as well: robot_c.toml writes
@@ -136,11 +137,13 @@ TEST_F(Cli, AbsurdValuesAreRefusedByValidateAndRunNamingTheKey) {
   // The work limits say what to change, and a limit can be raised.
   const Outcome step = run_ctrfe("validate " + scene("robot_c") + " --set actuation.step_deg=1e-9");
   EXPECT_TRUE(contains(step.out, "limits.max_states")) << step.out;
-  const Outcome mesh = run_ctrfe("validate " + scene("tube_turn") + " --set shell.element_length=1e-4");
+  const Outcome mesh =
+      run_ctrfe("validate " + scene("tube_turn") + " --set shell.element_length=1e-4");
   EXPECT_EQ(mesh.status, 2) << mesh.out;
   EXPECT_TRUE(contains(mesh.out, "limits.max_memory_mb")) << mesh.out;
-  const Outcome raised = run_ctrfe("validate " + scene("robot_c") +
-                               " --set actuation.step_deg=0.0001 --set limits.max_states=8000000");
+  const Outcome raised =
+      run_ctrfe("validate " + scene("robot_c") +
+                " --set actuation.step_deg=0.0001 --set limits.max_states=8000000");
   EXPECT_EQ(raised.status, 0) << raised.out;
 }
 
@@ -169,8 +172,8 @@ TEST_F(Cli, ShellRunInterruptedLeavesACheckpointAndRefusesASecondWriter) {
   }
   const Child first = spawn_ctrfe(args, dir_ / "first.log");
   ASSERT_TRUE(wait_for_text(first, "[shell] step", 60s)) << read_file(dir_ / "first.log");
-  const Outcome second = run_ctrfe("run " + scene("tube_turn") + " --out " + out.string() + " " + sets +
-                               " --no-plot --json");
+  const Outcome second = run_ctrfe("run " + scene("tube_turn") + " --out " + out.string() + " " +
+                                   sets + " --no-plot --json");
   EXPECT_EQ(second.status, 3) << second.out;
   EXPECT_TRUE(contains(second.out, "another ctrfe run")) << second.out;
   EXPECT_TRUE(contains(last_line(second.out), "\"kind\":\"io\"")) << second.out;
@@ -182,7 +185,7 @@ TEST_F(Cli, ShellRunInterruptedLeavesACheckpointAndRefusesASecondWriter) {
   EXPECT_TRUE(contains(log, "checkpoint")) << log;
   EXPECT_EQ(entries(dir_), (std::vector<std::string>{"first.log", "turn.checkpoint.h5"}));
   const Outcome resumed = run_ctrfe("run " + scene("tube_turn") + " --out " + out.string() + " " +
-                                sets + " --no-plot --resume");
+                                    sets + " --no-plot --resume");
   ASSERT_EQ(resumed.status, 0) << resumed.out;
   EXPECT_EQ(entries(dir_), (std::vector<std::string>{"first.log", "turn.h5", "turn.xdmf"}));
   EXPECT_EQ(ctrfe::first_non_finite(ctrfe::read_results(out.string())), std::nullopt);
@@ -190,10 +193,10 @@ TEST_F(Cli, ShellRunInterruptedLeavesACheckpointAndRefusesASecondWriter) {
 
 TEST_F(Cli, KinematicRunInterruptedWritesNothing) {
   // A long kinematic run: 0.05 deg steps and the finest phase step (about ten seconds).
-  const Child c = spawn_ctrfe({"run", scene("robot_c"), "--out", (dir_ / "c.h5").string(), "--set",
-                               "actuation.step_deg=0.05", "--set", "kinematic.max_phase_step=0.001",
-                               "--json"},
-                              dir_ / "log");
+  const Child c =
+      spawn_ctrfe({"run", scene("robot_c"), "--out", (dir_ / "c.h5").string(), "--set",
+                   "actuation.step_deg=0.05", "--set", "kinematic.max_phase_step=0.001", "--json"},
+                  dir_ / "log");
   ASSERT_TRUE(wait_for_text(c, "ctrfe ", 30s)) << read_file(dir_ / "log");
   std::this_thread::sleep_for(300ms);
   kill(c.pid, SIGINT);
@@ -221,10 +224,10 @@ TEST_F(Cli, EveryFailureIsOneJsonObjectOnTheLastLine) {
   EXPECT_TRUE(contains(last_line(o.out), "\"kind\":\"usage\"")) << o.out;
   // A solver failure: 1 (one Newton iteration, no cuts, a tolerance no iterate meets).
   o = run_ctrfe("run " + scene("tube_turn") + " --out " + (dir_ / "f.h5").string() + k_small_shell +
-                " --set shell.max_newton_iterations=1 --set shell.max_cuts=0"
-                " --set shell.newton_tolerance=1e-14 --set shell.increment_tolerance=1e-14"
-                " --no-plot --json",
-            true);
+                    " --set shell.max_newton_iterations=1 --set shell.max_cuts=0"
+                    " --set shell.newton_tolerance=1e-14 --set shell.increment_tolerance=1e-14"
+                    " --no-plot --json",
+                true);
   EXPECT_EQ(o.status, 1) << o.out;
   EXPECT_TRUE(contains(last_line(o.out), "\"kind\":\"model\"")) << o.out;
   EXPECT_FALSE(fs::exists(dir_ / "f.h5"));
@@ -232,7 +235,7 @@ TEST_F(Cli, EveryFailureIsOneJsonObjectOnTheLastLine) {
   {
     const ctrfe::OutputLock claim((dir_ / "busy.h5").string());
     o = run_ctrfe("run " + scene("robot_c") + " --out " + (dir_ / "busy.h5").string() + " --json",
-              true);
+                  true);
     EXPECT_EQ(o.status, 3) << o.out;
     EXPECT_TRUE(contains(last_line(o.out), "\"kind\":\"io\"")) << o.out;
   }
@@ -244,8 +247,8 @@ TEST_F(Cli, EveryFailureIsOneJsonObjectOnTheLastLine) {
 
 TEST_F(Cli, ShellOnlyOptionsAreRefusedOnKinematicRuns) {
   for (const std::string option : {"--resume", "--stop-after 3", "--checkpoint-every 5"}) {
-    const Outcome o = run_ctrfe("run " + scene("robot_c") + " --out " + (dir_ / "k.h5").string() + " " +
-                            option);
+    const Outcome o =
+        run_ctrfe("run " + scene("robot_c") + " --out " + (dir_ / "k.h5").string() + " " + option);
     EXPECT_EQ(o.status, 2) << option << ": " << o.out;
     EXPECT_TRUE(contains(o.out, option.substr(0, option.find(' ')) + ": applies to shell runs"))
         << o.out;
@@ -273,9 +276,8 @@ TEST_F(Cli, PlotRefusesOtherFormatVersionsAndWritesIntoAFolder) {
   // A later format_version, written by a newer ctrfe: refused as a bad input, nothing plotted.
   const fs::path later = dir_ / "later.h5";
   fs::copy_file(h5, later);
-  const std::string edit = std::string(CTRFE_PYTHON) +
-                           " -c \"import h5py; f = h5py.File('" + later.string() +
-                           "', 'a'); f.attrs['format_version'] = 2; f.close()\"";
+  const std::string edit = std::string(CTRFE_PYTHON) + " -c \"import h5py; f = h5py.File('" +
+                           later.string() + "', 'a'); f.attrs['format_version'] = 2; f.close()\"";
   ASSERT_EQ(std::system(edit.c_str()), 0);
   o = run_ctrfe("plot " + later.string());
   EXPECT_EQ(o.status, 2) << o.out;
@@ -286,12 +288,13 @@ TEST_F(Cli, PlotRefusesOtherFormatVersionsAndWritesIntoAFolder) {
 TEST_F(Cli, HelpAndWarnings) {
   const Outcome help = run_ctrfe("--help");
   EXPECT_EQ(help.status, 0);
-  EXPECT_TRUE(contains(help.out, "Exit status: 0 success; 1 a model or solver failure")) << help.out;
+  EXPECT_TRUE(contains(help.out, "Exit status: 0 success; 1 a model or solver failure"))
+      << help.out;
   EXPECT_FALSE(contains(help.out, "rod, shell models")) << help.out;
   const Outcome run_help = run_ctrfe("run --help");
   EXPECT_FALSE(contains(run_help.out, "{false}")) << run_help.out;
   const Outcome many = run_ctrfe("run " + scene("robot_b") + " --no-plot --threads 1000 --out " +
-                             (dir_ / "b.h5").string());
+                                 (dir_ / "b.h5").string());
   EXPECT_EQ(many.status, 0) << many.out;
   EXPECT_TRUE(contains(many.out, "warning: --threads 1000 on a machine with")) << many.out;
 }

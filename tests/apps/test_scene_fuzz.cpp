@@ -128,24 +128,31 @@ class Mutator {
     return picks[below(std::size(picks))];
   }
   std::int64_t extreme(std::int64_t n) {
-    const std::int64_t picks[] = {0, -1, 1, 2, std::numeric_limits<std::int64_t>::max(),
-                                  std::numeric_limits<std::int64_t>::min(), 1000000000, n * 1000,
-                                  -n, n + 1};
+    const std::int64_t picks[] = {0,
+                                  -1,
+                                  1,
+                                  2,
+                                  std::numeric_limits<std::int64_t>::max(),
+                                  std::numeric_limits<std::int64_t>::min(),
+                                  1000000000,
+                                  n * 1000,
+                                  -n,
+                                  n + 1};
     return picks[below(std::size(picks))];
   }
 
   /// A value of some TOML type, as a one-key table holding it at "v" (the node is moved out).
   toml::table any_value() {
-    const char* picks[] = {"\"x\"", "3", "2.5", "true", "[1, 2]", "{ a = 1 }", "2026-12-21", "[]",
-                           "[[1], \"a\"]", "-inf"};
+    const char* picks[] = {"\"x\"",     "3",          "2.5", "true",         "[1, 2]",
+                           "{ a = 1 }", "2026-12-21", "[]",  "[[1], \"a\"]", "-inf"};
     return toml::parse(std::string("v = ") + picks[below(std::size(picks))]);
   }
 
   std::string any_string() {
-    const char* picks[] = {"",        "../../etc/x.h5", "/etc/passwd", "cw",     "ccw",
-                           "inner",   "outer",          "nitinol",     "mitc6",  "direct",
-                           "curved",  "straight",       "shell",       "rod",    "paper",
-                           "a b/c",   "results/x.h5",   "con",         "\t\x01"};
+    const char* picks[] = {"",       "../../etc/x.h5", "/etc/passwd", "cw",    "ccw",
+                           "inner",  "outer",          "nitinol",     "mitc6", "direct",
+                           "curved", "straight",       "shell",       "rod",   "paper",
+                           "a b/c",  "results/x.h5",   "con",         "\t\x01"};
     if (chance(0.05)) return std::string(100000, 'z');
     return picks[below(std::size(picks))];
   }
@@ -169,7 +176,8 @@ class Mutator {
             return "scale";
           }
           if (auto* i = n ? n->as_integer() : nullptr) {
-            s.replace(toml::value<std::int64_t>(std::int64_t(std::llround(double(i->get()) * factor))));
+            s.replace(
+                toml::value<std::int64_t>(std::int64_t(std::llround(double(i->get()) * factor))));
             return "scale";
           }
         }
@@ -308,8 +316,8 @@ TEST(SceneFuzz, EveryMutatedSceneEndsInADocumentedWay) {
     const fs::path file = dir / ("case_" + std::to_string(k) + ".toml");
     std::ofstream(file, std::ios::binary) << scene_text;
     const fs::path out = dir / ("out_" + std::to_string(k) + ".h5");
-    std::vector<std::string> args{"run", file.string(), "--out", out.string(), "--no-plot",
-                                  "--json"};
+    std::vector<std::string> args{"run",        file.string(), "--out",
+                                  out.string(), "--no-plot",   "--json"};
     if (base.shell) {
       for (const char* a : {"--stop-after", "2", "--set", "limits.max_memory_mb=64"})
         args.push_back(a);
@@ -325,7 +333,8 @@ TEST(SceneFuzz, EveryMutatedSceneEndsInADocumentedWay) {
     ++by_status[status];
 
     std::vector<std::string> problems;
-    if (status < 0) problems.push_back("hang (no exit within " + std::to_string(k_hang.count()) + " s)");
+    if (status < 0)
+      problems.push_back("hang (no exit within " + std::to_string(k_hang.count()) + " s)");
     if (status > 3) problems.push_back("exit status " + std::to_string(status) + " (a crash?)");
     if (json.empty() || json.front() != '{' || json.back() != '}')
       problems.push_back("the last line is not one JSON object");
@@ -374,10 +383,11 @@ TEST(SceneFuzz, EveryMutatedSceneEndsInADocumentedWay) {
       fs::remove(p);
   }
   std::string summary;
-  for (const auto& [s, n] : by_status) summary += " exit " + std::to_string(s) + ": " + std::to_string(n) + ";";
+  for (const auto& [s, n] : by_status)
+    summary += " exit " + std::to_string(s) + ": " + std::to_string(n) + ";";
   for (const auto& [kind, n] : by_kind) summary += " " + kind + ": " + std::to_string(n) + ";";
-  std::printf("scene fuzz: %ld cases, seed %llu:%s\n", cases,
-              static_cast<unsigned long long>(seed), summary.c_str());
+  std::printf("scene fuzz: %ld cases, seed %llu:%s\n", cases, static_cast<unsigned long long>(seed),
+              summary.c_str());
   RecordProperty("outcomes", summary);
   if (failures == 0) fs::remove_all(dir);
 }

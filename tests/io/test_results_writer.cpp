@@ -480,8 +480,9 @@ TEST(NonFiniteTest, NamesTheFirstNonFiniteNumberByItsPathInTheFile) {
   EXPECT_EQ(first_non_finite(tip), "/sweeps/" + r.sweeps.back().direction + "/tip_position[1][2]");
   RunResult backbone = r;
   backbone.backbones.front().points.back()[0] = std::numeric_limits<double>::infinity();
-  EXPECT_EQ(first_non_finite(backbone),
-            "/backbones/0/points[" + std::to_string(r.backbones.front().points.size() - 1) + "][0]");
+  EXPECT_EQ(
+      first_non_finite(backbone),
+      "/backbones/0/points[" + std::to_string(r.backbones.front().points.size() - 1) + "][0]");
   RunResult series = r;
   series.time_series.push_back({"lag_deg", "deg", {0.0, -std::numeric_limits<double>::infinity()}});
   EXPECT_EQ(first_non_finite(series), "/time_series/lag_deg[1]");

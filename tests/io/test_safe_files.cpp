@@ -78,8 +78,7 @@ TEST_F(SafeFiles, RefusesAFifoADirectoryAndALinkAsTarget) {
   const fs::path link = dir_ / "link.h5";
   fs::create_symlink(victim, link);
   for (const fs::path& p : {fifo, folder, link}) {
-    EXPECT_THROW(check_output_path(p.string(), "--out", PathOrigin::command_line),
-                 OutputPathError)
+    EXPECT_THROW(check_output_path(p.string(), "--out", PathOrigin::command_line), OutputPathError)
         << p;
     try {
       write_file_atomically(p.string(), "data");
@@ -128,17 +127,16 @@ TEST_F(SafeFiles, SceneFilePathsStayInsideTheWorkingDirectory) {
   fs::create_symlink(elsewhere, linked);
   const fs::path cwd = fs::current_path();
   fs::current_path(dir_);
-  EXPECT_THROW(check_output_path("linked/x.h5", "output.file", PathOrigin::scene),
-               OutputPathError);
+  EXPECT_THROW(check_output_path("linked/x.h5", "output.file", PathOrigin::scene), OutputPathError);
   EXPECT_NO_THROW(check_output_path("linked/x.h5", "--out", PathOrigin::command_line));
   EXPECT_NO_THROW(check_output_path("results/x.h5", "output.file", PathOrigin::scene));
   fs::current_path(cwd);
   EXPECT_NO_THROW(check_output_path((dir_ / "x.h5").string(), "--out", PathOrigin::command_line));
   // A regular file where a folder must be.
   write_text(dir_ / "plain", "x");
-  EXPECT_THROW(check_output_path((dir_ / "plain" / "x.h5").string(), "--out",
-                                 PathOrigin::command_line),
-               OutputPathError);
+  EXPECT_THROW(
+      check_output_path((dir_ / "plain" / "x.h5").string(), "--out", PathOrigin::command_line),
+      OutputPathError);
 }
 
 TEST_F(SafeFiles, OneClaimPerOutputAndStalePartialsRemovedUnderIt) {

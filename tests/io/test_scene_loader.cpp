@@ -289,9 +289,10 @@ TEST(SceneLoaderRejects, UnknownKeys) {
 TEST(SceneLoaderRejects, MissingRequiredKeys) {
   EXPECT_TRUE(rejected(edit(two_tubes, "outer_diameter = 2.66\n", ""), "tubes[0].outer_diameter",
                        "missing required key; expected a number in [0.01, 100]"));
-  EXPECT_TRUE(rejected(edit(two_tubes, "wall = 0.22\n", ""), "tubes[0].wall",
-                       "missing required key; expected a number >= outer_diameter/200 = 0.0133 and < "
-                       "outer_diameter/2"));
+  EXPECT_TRUE(
+      rejected(edit(two_tubes, "wall = 0.22\n", ""), "tubes[0].wall",
+               "missing required key; expected a number >= outer_diameter/200 = 0.0133 and < "
+               "outer_diameter/2"));
   EXPECT_TRUE(rejected(edit(two_tubes, "name = \"two_tubes\"\n", ""), "scene.name",
                        "missing required key"));
   EXPECT_TRUE(rejected(edit(two_tubes, ", radius = 93.0", ""), "tubes[1].segments[1].radius",
@@ -316,8 +317,9 @@ TEST(SceneLoaderRejects, WrongTypes) {
 }
 
 TEST(SceneLoaderRejects, NegativeWall) {
-  EXPECT_TRUE(rejected(edit(two_tubes, "wall = 0.22", "wall = -0.1"), "tubes[0].wall",
-                       "must be >= outer_diameter/200 = 0.0133 and < outer_diameter/2 = 1.33 mm (got -0.1)"));
+  EXPECT_TRUE(rejected(
+      edit(two_tubes, "wall = 0.22", "wall = -0.1"), "tubes[0].wall",
+      "must be >= outer_diameter/200 = 0.0133 and < outer_diameter/2 = 1.33 mm (got -0.1)"));
 }
 
 TEST(SceneLoaderRejects, WallOfHalfTheDiameter) {
@@ -396,12 +398,14 @@ TEST(SceneLoaderRejects, BadWords) {
   EXPECT_TRUE(rejected(edit(two_tubes, "name = \"two_tubes\"", "name = \"two tubes\""),
                        "scene.name", "characters of [A-Za-z0-9_-]"));
   // Names become file names (at most 255 bytes): 100 characters at most.
-  EXPECT_TRUE(rejected(
-      edit(two_tubes, "name = \"two_tubes\"", "name = \"" + std::string(101, 'x') + "\""),
-      "scene.name", "at most 100 characters of [A-Za-z0-9_-] (got \"" + std::string(40, 'x') +
-                        "...\", 101 characters)"));
-  EXPECT_TRUE(rejected(edit(two_tubes, "name = \"inner\"", "name = \"" + std::string(200, 'y') + "\""),
-                       "tubes[1].name", "at most 100 characters"));
+  EXPECT_TRUE(
+      rejected(edit(two_tubes, "name = \"two_tubes\"", "name = \"" + std::string(101, 'x') + "\""),
+               "scene.name",
+               "at most 100 characters of [A-Za-z0-9_-] (got \"" + std::string(40, 'x') +
+                   "...\", 101 characters)"));
+  EXPECT_TRUE(
+      rejected(edit(two_tubes, "name = \"inner\"", "name = \"" + std::string(200, 'y') + "\""),
+               "tubes[1].name", "at most 100 characters"));
   EXPECT_TRUE(rejected(edit(two_tubes, "fidelity = \"kinematic\"", "fidelity = \"fem\""),
                        "scene.fidelity", "\"kinematic\", \"rod\", \"shell\""));
   EXPECT_TRUE(rejected(edit(two_tubes, "tube = \"inner\"", "tube = \"middle\""), "actuation.tube",
