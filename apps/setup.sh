@@ -36,7 +36,10 @@ fi
 cmake_args=(-S "$repo" -B "$build_dir" -DCMAKE_BUILD_TYPE=${CTRFE_BUILD_TYPE:-Release})
 if [[ -n "${CI:-}" ]]; then cmake_args+=(-DCTRFE_WERROR=ON); fi
 # CTRFE_SANITIZE=address,undefined: a sanitizer build (use its own CTRFE_BUILD_DIR).
-if [[ -n "${CTRFE_SANITIZE:-}" ]]; then cmake_args+=(-DCTRFE_SANITIZE="$CTRFE_SANITIZE"); fi
+# The benchmarks are left out of it: timings under a sanitizer mean nothing.
+if [[ -n "${CTRFE_SANITIZE:-}" ]]; then
+  cmake_args+=(-DCTRFE_SANITIZE="$CTRFE_SANITIZE" -DCTRFE_BUILD_PERF=OFF)
+fi
 cmake "${cmake_args[@]}" >/dev/null
 cmake --build "$build_dir" -j "$(nproc)"
 echo "ctrfe setup: built in $build_dir"
