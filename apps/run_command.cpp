@@ -13,6 +13,7 @@
 #include <sstream>
 
 #include "apps/commands.hpp"
+#include "apps/eta_clock.hpp"
 #include "apps/exit_status.hpp"
 #include "apps/interrupt.hpp"
 #include "apps/json_text.hpp"
@@ -85,18 +86,10 @@ void print_sweeps(const RunResult& r) {
 class ShellProgressPrinter {
  public:
   void operator()(const kernels::ShellProgress& p) {
-    if (!started_) {
-      // The rate is measured from the first step this process ran: after a resume, the time
-      // already simulated was not computed in this process's elapsed time.
-      started_ = true;
-      t0_ = p.time;
-      e0_ = p.elapsed_s;
-    }
+    const double eta = eta_(p.time, p.end_time, p.elapsed_s);
     const bool last = p.time >= p.end_time - 1e-12;
     if (p.step > 0 && !last && p.elapsed_s - last_print_ < 1.0) return;
     last_print_ = p.elapsed_s;
-    const double done = p.time - t0_;
-    const double eta = done > 0.0 ? (p.elapsed_s - e0_) * (p.end_time - p.time) / done : 0.0;
     std::fprintf(stderr,
                  "[shell] step %ld/%ld  t %.4f/%.4f s  alpha_m %.2f deg  alpha_L %.2f deg  "
                  "Newton %d  Krylov %ld  cuts %d  elapsed %.1f s  ETA %.1f s\n",
@@ -105,8 +98,7 @@ class ShellProgressPrinter {
   }
 
  private:
-  bool started_ = false;
-  double t0_ = 0.0, e0_ = 0.0;
+  EtaClock eta_;
   double last_print_ = -1.0;
 };
 

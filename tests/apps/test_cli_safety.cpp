@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "apps/eta_clock.hpp"
 #include "core/model/run_result.hpp"
 #include "io/results_writer.hpp"
 #include "io/safe_output.hpp"
@@ -170,6 +171,10 @@ TEST_F(Cli, ShellRunInterruptedLeavesACheckpointAndRefusesASecondWriter) {
     args.push_back("--set");
     args.push_back(s);
   }
+  // A link planted where an older ctrfe wrote the checkpoint's temporary file is not followed.
+  const fs::path victim = dir_ / "victim.txt";
+  std::ofstream(victim) << "keep me";
+  fs::create_symlink(victim, dir_ / "turn.checkpoint.h5.partial");
   const Child first = spawn_ctrfe(args, dir_ / "first.log");
   ASSERT_TRUE(wait_for_text(first, "[shell] step", 60s)) << read_file(dir_ / "first.log");
   const Outcome second = run_ctrfe("run " + scene("tube_turn") + " --out " + out.string() + " " +
@@ -183,11 +188,14 @@ TEST_F(Cli, ShellRunInterruptedLeavesACheckpointAndRefusesASecondWriter) {
   ASSERT_EQ(status, 143) << log;
   EXPECT_TRUE(contains(log, "interrupted by SIGTERM")) << log;
   EXPECT_TRUE(contains(log, "checkpoint")) << log;
-  EXPECT_EQ(entries(dir_), (std::vector<std::string>{"first.log", "turn.checkpoint.h5"}));
+  EXPECT_EQ(entries(dir_),
+            (std::vector<std::string>{"first.log", "turn.checkpoint.h5", "victim.txt"}));
+  EXPECT_EQ(read_file(victim), "keep me");
   const Outcome resumed = run_ctrfe("run " + scene("tube_turn") + " --out " + out.string() + " " +
                                     sets + " --no-plot --resume");
   ASSERT_EQ(resumed.status, 0) << resumed.out;
-  EXPECT_EQ(entries(dir_), (std::vector<std::string>{"first.log", "turn.h5", "turn.xdmf"}));
+  EXPECT_EQ(entries(dir_),
+            (std::vector<std::string>{"first.log", "turn.h5", "turn.xdmf", "victim.txt"}));
   EXPECT_EQ(ctrfe::first_non_finite(ctrfe::read_results(out.string())), std::nullopt);
 }
 
@@ -283,6 +291,19 @@ TEST_F(Cli, PlotRefusesOtherFormatVersionsAndWritesIntoAFolder) {
   EXPECT_EQ(o.status, 2) << o.out;
   EXPECT_TRUE(contains(o.out, "format_version 2 is not supported")) << o.out;
   EXPECT_FALSE(fs::exists(dir_ / "later.png"));
+}
+
+// A run resumed at t = 5 s of 10 that has reached 6 s after 1 s of wall time goes at 1 simulated
+// second per wall second: 4 s to go (the rate over the whole simulated time, 6 s in 1 s, would
+// say 0.67 s).
+TEST(EtaClock, CountsOnlyTheTimeThisProcessSimulated) {
+  ctrfe::app::EtaClock eta;
+  EXPECT_EQ(eta(5.0, 10.0, 0.2), 0.0);  // the first report: no rate yet
+  EXPECT_DOUBLE_EQ(eta(6.0, 10.0, 1.2), 4.0);
+  EXPECT_DOUBLE_EQ(eta(8.0, 10.0, 3.2), 2.0);
+  ctrfe::app::EtaClock fresh;  // a run from the start: the same rule
+  EXPECT_EQ(fresh(0.0, 10.0, 0.0), 0.0);
+  EXPECT_DOUBLE_EQ(fresh(2.0, 10.0, 4.0), 16.0);
 }
 
 TEST_F(Cli, HelpAndWarnings) {

@@ -194,7 +194,8 @@ INSTANTIATE_TEST_SUITE_P(Paper, SceneLoaderRobot,
 TEST(SceneLoaderRobots, InnerTubeStiffnessMatchesAHandComputation) {
   // I = pi/64 (2.19^4 - 1.31^4) = pi/64 (23.00257521 - 2.94499921) = 0.98457396 mm^4
   // EI = 48870 I = 48116.129 N mm^2;  GJ = E/(2 (1 + 0.3)) 2 I = 37012.407 N mm^2
-  const Tube& inner = load_scene(scene_path("robot_c")).tubes[1];
+  const Tube inner =
+      load_scene(scene_path("robot_c")).tubes[1];  // a copy: the Scene is a temporary
   EXPECT_NEAR(inner.inner_diameter(), 1.31, 1e-12);
   EXPECT_NEAR(inner.area_moment(), 0.98457396, 1e-8);
   EXPECT_NEAR(inner.bending_stiffness(), 48116.129, 1e-3);
