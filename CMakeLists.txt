@@ -29,8 +29,10 @@ endif()
 # test that hits one fails.
 set(CTRFE_SANITIZE "" CACHE STRING "Sanitizers passed as -fsanitize= (empty: none)")
 if(CTRFE_SANITIZE)
+  # GCC's flow analysis under -fsanitize reports maybe-uninitialized falsely (in libstdc++'s
+  # <regex> here), which -Werror would turn into a failed build; GCC's manual warns of this.
   add_compile_options(-fsanitize=${CTRFE_SANITIZE} -fno-sanitize-recover=all
-                      -fno-omit-frame-pointer)
+                      -fno-omit-frame-pointer -Wno-maybe-uninitialized)
   add_link_options(-fsanitize=${CTRFE_SANITIZE})
 endif()
 
