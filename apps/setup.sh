@@ -7,6 +7,7 @@
 #   bash apps/setup.sh            # packages + configure + build
 #   CTRFE_BUILD_DIR=b bash apps/setup.sh
 #   CTRFE_BUILD_DIR=build-asan CTRFE_SANITIZE=address,undefined bash apps/setup.sh
+#   CTRFE_BUILD_TARGETS="test_io test_exec" bash apps/setup.sh   # only these targets
 set -euo pipefail
 
 repo=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
@@ -41,5 +42,11 @@ if [[ -n "${CTRFE_SANITIZE:-}" ]]; then
   cmake_args+=(-DCTRFE_SANITIZE="$CTRFE_SANITIZE" -DCTRFE_BUILD_PERF=OFF)
 fi
 cmake "${cmake_args[@]}" >/dev/null
-cmake --build "$build_dir" -j "$(nproc)"
+# CTRFE_BUILD_TARGETS="test_io test_exec": only these targets (and what they need).
+build_args=(--build "$build_dir" -j "$(nproc)")
+if [[ -n "${CTRFE_BUILD_TARGETS:-}" ]]; then
+  read -r -a targets <<< "$CTRFE_BUILD_TARGETS"
+  build_args+=(--target "${targets[@]}")
+fi
+cmake "${build_args[@]}"
 echo "ctrfe setup: built in $build_dir"
