@@ -6,9 +6,11 @@
 /// convention of apps/exit_status.hpp (0 success, 1 model or solver failure, 2 bad input, 3 I/O
 /// failure, 128 + signal when interrupted).
 
+#include <memory>
 #include <string>
 #include <vector>
 
+#include "io/safe_output.hpp"
 #include "io/scene_loader.hpp"
 
 namespace ctrfe::app {
@@ -53,8 +55,12 @@ int validate_command(const std::string& scene_path, const std::vector<Override>&
 int plot_command(const std::string& results_path, const std::string& png_path);
 
 /// Runs the plotter script and writes the PNG it renders through the safe writer
-/// (io/safe_output.hpp). Throws OutputWriteError when the plotter fails, OutputPathError or
-/// OutputWriteError when the PNG cannot be written.
+/// (io/safe_output.hpp). Throws Interrupted when a signal stopped the plotter, OutputWriteError
+/// when it failed otherwise, OutputPathError or OutputWriteError when the PNG cannot be written.
 void render_plot(const std::string& results_path, const std::string& png_path);
+
+/// Claims `path` for this process (OutputLock) and says on stderr which stale temporary files of
+/// a killed run the claim removed.
+std::unique_ptr<OutputLock> claim_output(const std::string& path);
 
 }  // namespace ctrfe::app

@@ -13,7 +13,6 @@
 #include <cstdio>
 #include <cstring>
 #include <iostream>
-#include <string_view>
 #include <thread>
 
 #include "apps/commands.hpp"
@@ -121,13 +120,19 @@ int main(int argc, char** argv) {
 
   // An unknown first word would otherwise be reported as an unexpected argument.
   if (argc > 1 && argv[1][0] != '-') {
-    const std::string_view word = argv[1];
-    if (word != "run" && word != "verify" && word != "validate" && word != "plot")
-      return report({ctrfe::app::exit_bad_input, "usage",
-                     "unknown subcommand \"" + std::string(word) +
-                         "\"; the subcommands are run, verify, validate, plot (ctrfe --help)",
-                     "", ""},
-                    json);
+    const std::string word = argv[1];
+    std::string names;
+    bool known = false;
+    for (const CLI::App* sub : cli.get_subcommands([](const CLI::App*) { return true; })) {
+      names += (names.empty() ? "" : ", ") + sub->get_name();
+      known = known || sub->get_name() == word;
+    }
+    if (!known)
+      return report(
+          {ctrfe::app::exit_bad_input, "usage",
+           "unknown subcommand \"" + word + "\"; the subcommands are " + names + " (ctrfe --help)",
+           "", ""},
+          json);
   }
 
   try {

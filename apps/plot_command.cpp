@@ -111,8 +111,23 @@ std::string run_plotter(const std::string& results_path, const std::string& png_
 void render_plot(const std::string& results_path, const std::string& png_path) {
   std::cout.flush();
   std::fflush(stdout);
-  const std::string png = run_plotter(results_path, png_path);
+  std::string png;
+  try {
+    png = run_plotter(results_path, png_path);
+  } catch (const OutputWriteError&) {
+    // Ctrl-C reaches the plotter too: then the failure is the interrupt's.
+    throw_if_interrupted(("the plot " + png_path + " was not written").c_str());
+    throw;
+  }
   write_file_atomically(png_path, png);
+}
+
+std::unique_ptr<OutputLock> claim_output(const std::string& path) {
+  auto claim = std::make_unique<OutputLock>(path);
+  for (const std::string& stale : claim->removed())
+    std::fprintf(stderr, "removed %s, left by a run that was killed while writing %s\n",
+                 stale.c_str(), path.c_str());
+  return claim;
 }
 
 int plot_command(const std::string& results_path, const std::string& png_path) {
@@ -134,17 +149,9 @@ int plot_command(const std::string& results_path, const std::string& png_path) {
         (fs::path(target) / fs::path(results_path).filename().replace_extension(".png")).string();
   }
   check_output_path(target, png_path.empty() ? "plot" : "-o", PathOrigin::command_line);
-  const OutputLock claim(target);
-  for (const std::string& stale : claim.removed())
-    std::fprintf(stderr, "removed %s, left by a run that was killed while writing %s\n",
-                 stale.c_str(), target.c_str());
+  const auto claim = claim_output(target);
   install_interrupt_handlers();
-  try {
-    render_plot(results_path, target);
-  } catch (const OutputWriteError&) {
-    throw_if_interrupted(("the plot " + target + " was not written").c_str());
-    throw;
-  }
+  render_plot(results_path, target);
   throw_if_interrupted(("the plot " + target + " was written").c_str());
   std::printf("plot: %s\n", target.c_str());
   return exit_success;

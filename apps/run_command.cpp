@@ -150,23 +150,22 @@ RunOutputs plan_outputs(const RunOptions& o, const Scene& scene) {
       if (!all[j].empty() && same(all[i], all[j]))
         throw OutputPathError(all[j], key, "is also where " + all[i] + " goes");
   }
-  for (const std::string& path : all) {
-    if (path.empty()) continue;
-    out.locks.push_back(std::make_unique<OutputLock>(path));
-    for (const std::string& stale : out.locks.back()->removed())
-      std::fprintf(stderr, "removed %s, left by a run that was killed while writing %s\n",
-                   stale.c_str(), path.c_str());
-  }
+  for (const std::string& path : all)
+    if (!path.empty()) out.locks.push_back(claim_output(path));
   return out;
+}
+
+/// The first option given that only a shell run uses (its checkpoint), or nullptr.
+const char* shell_only_option(const RunOptions& o) {
+  return o.resume                       ? "--resume"
+         : o.stop_after_steps >= 0      ? "--stop-after"
+         : o.checkpoint_every_requested ? "--checkpoint-every"
+                                        : nullptr;
 }
 
 void refuse_shell_only_options(const RunOptions& o, const Scene& scene) {
   if (scene.fidelity == Fidelity::shell) return;
-  const char* option = o.resume                       ? "--resume"
-                       : o.stop_after_steps >= 0      ? "--stop-after"
-                       : o.checkpoint_every_requested ? "--checkpoint-every"
-                                                      : nullptr;
-  if (option)
+  if (const char* option = shell_only_option(o))
     throw UsageError(option, std::string("applies to shell runs only; ") + o.scene_path +
                                  " runs at fidelity " + to_string(scene.fidelity) +
                                  " (a kinematic run is short and keeps no checkpoint)");
@@ -247,12 +246,9 @@ int run_command(const RunOptions& o) {
   if (is_verification_scene(o.scene_path)) {
     // A verification scene runs its case and reports its rows, as `ctrfe verify` does; it writes
     // no files, so the options about them would be silently ignored.
-    const char* option = !o.out.empty()                 ? "--out"
-                         : !o.fidelity.empty()          ? "--fidelity"
-                         : o.resume                     ? "--resume"
-                         : o.stop_after_steps >= 0      ? "--stop-after"
-                         : o.checkpoint_every_requested ? "--checkpoint-every"
-                                                        : nullptr;
+    const char* option = !o.out.empty()        ? "--out"
+                         : !o.fidelity.empty() ? "--fidelity"
+                                               : shell_only_option(o);
     if (option)
       throw UsageError(option, o.scene_path +
                                    " is a verification scene: it reports its checks and writes "
@@ -330,14 +326,7 @@ int run_command(const RunOptions& o) {
                 result.time_series.front().values.size(), max_lag_deg(result));
   std::printf("results: %s\nParaView backbones: %s\n", out.results.c_str(), out.xdmf.c_str());
   if (!out.png.empty()) {
-    try {
-      render_plot(out.results, out.png);
-    } catch (const OutputWriteError&) {
-      // Ctrl-C reaches the plotter too: then the failure is the interrupt's.
-      throw_if_interrupted(
-          ("results complete (" + out.results + "); the plot was not written").c_str());
-      throw;
-    }
+    render_plot(out.results, out.png);
     std::printf("plot: %s\n", out.png.c_str());
   }
   if (o.profile) print_profile(result);

@@ -13,12 +13,10 @@
 #include <cstddef>
 #include <cstdint>
 #include <ctime>
-#include <filesystem>
 #include <limits>
 #include <optional>
 #include <stdexcept>
 #include <string>
-#include <system_error>
 #include <utility>
 #include <vector>
 
@@ -417,7 +415,6 @@ void write_time_series(hid_t file, const RunResult& result) {
   }
 }
 
-/// Writes the whole file at `path` (truncating what is there) and closes it.
 /// The file's bytes, built in memory (HDF5's core driver without a backing store) so that the
 /// one safe writer (io/safe_output.hpp) puts them on disk. Each image gets its own name: the
 /// library refuses to create a name it has open.
@@ -734,17 +731,25 @@ RunResult read_file(const std::string& path) {
   return result;
 }
 
-}  // namespace
-
-void write_results(const std::string& path, const RunResult& result) {
+/// The image of `result` (and `resume`) put on disk at `path` by the safe writer; `caller` names
+/// the public function in messages.
+void write_image(const char* caller, const std::string& path, const RunResult& result,
+                 const ResumeData* resume) {
   const SilenceHdf5Errors silence;
   std::string bytes;
   try {
-    bytes = file_image(result);
+    bytes = file_image(result, resume);
   } catch (const ObjectError& error) {
-    throw std::runtime_error("write_results: cannot write '" + path + "': " + error.what());
+    throw std::runtime_error(std::string(caller) + ": cannot write '" + path +
+                             "': " + error.what());
   }
   write_file_atomically(path, bytes);
+}
+
+}  // namespace
+
+void write_results(const std::string& path, const RunResult& result) {
+  write_image("write_results", path, result, nullptr);
 }
 
 const std::vector<double>& ResumeData::at(const std::string& name) const {
@@ -754,14 +759,7 @@ const std::vector<double>& ResumeData::at(const std::string& name) const {
 }
 
 void write_checkpoint(const std::string& path, const RunResult& partial, const ResumeData& resume) {
-  const SilenceHdf5Errors silence;
-  std::string bytes;
-  try {
-    bytes = file_image(partial, &resume);
-  } catch (const ObjectError& error) {
-    throw std::runtime_error("write_checkpoint: cannot write '" + path + "': " + error.what());
-  }
-  write_file_atomically(path, bytes);
+  write_image("write_checkpoint", path, partial, &resume);
 }
 
 std::pair<RunResult, ResumeData> read_checkpoint(const std::string& path) {

@@ -26,17 +26,19 @@ namespace fs = std::filesystem;
 
 std::string system_reason() { return std::strerror(errno); }
 
-/// The target itself: a regular file or absent; anything else (links included) refused.
-void check_target(const std::string& path, const std::string& key) {
+/// The target itself: a regular file or absent; anything else (links included) refused. True when
+/// it exists.
+bool check_target(const std::string& path, const std::string& key) {
   struct stat st {};
   if (::lstat(path.c_str(), &st) != 0) {
-    if (errno == ENOENT) return;
+    if (errno == ENOENT) return false;
     throw OutputPathError(path, key, "cannot be examined (" + system_reason() + ")");
   }
   if (!S_ISREG(st.st_mode))
     throw OutputPathError(path, key,
                           std::string("is ") + file_kind(st.st_mode) +
                               "; ctrfe replaces only regular files (or writes new ones)");
+  return true;
 }
 
 /// The folders on the way: each that exists must be a folder (for a scene's path, a real one,
@@ -119,19 +121,27 @@ std::string folder_of(const std::string& path) {
 
 }  // namespace
 
+std::string scene_path_problem(const std::string& path) {
+  const fs::path p(path);
+  if (path.empty()) return "must be a non-empty path";
+  if (p.is_absolute())
+    return "must be a relative path inside the working directory; --out on the command line may "
+           "name any path";
+  for (const fs::path& part : p)
+    if (part == "..")
+      return "may not climb out of the working directory with \"..\"; --out on the command line "
+             "may name any path";
+  if (!p.has_filename() || p.filename() == "." || p.filename() == "..")
+    return "must name a file, not a folder";
+  return "";
+}
+
 void check_output_path(const std::string& path, const std::string& key, PathOrigin origin) {
   if (path.empty()) throw OutputPathError(path, key, "an empty path");
   const fs::path p(path);
   if (origin == PathOrigin::scene) {
-    if (p.is_absolute())
-      throw OutputPathError(path, key,
-                            "paths in a scene file are relative to the working directory "
-                            "(use --out to write elsewhere)");
-    for (const fs::path& part : p)
-      if (part == "..")
-        throw OutputPathError(path, key,
-                              "paths in a scene file may not climb out of the working directory "
-                              "(\"..\"); use --out to write elsewhere");
+    if (const std::string why = scene_path_problem(path); !why.empty())
+      throw OutputPathError(path, key, why);
   }
   if (!p.has_filename() || p.filename() == "." || p.filename() == "..")
     throw OutputPathError(path, key, "names a folder, not a file");
@@ -166,10 +176,9 @@ void write_file_atomically(const std::string& path, std::string_view bytes) {
     throw OutputWriteError(path, "close failed (" + why + ")");
   }
   // Last look at the target: it may have changed since the run's start.
-  struct stat st {};
-  const bool absent = ::lstat(path.c_str(), &st) != 0 && errno == ENOENT;
+  bool absent = false;
   try {
-    if (!absent) check_target(path, "output");
+    absent = !check_target(path, "output");
   } catch (...) {
     discard();
     throw;

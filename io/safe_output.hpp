@@ -56,6 +56,11 @@ class OutputWriteError : public std::runtime_error {
   std::string path_;
 };
 
+/// Why a path written in a scene file breaks the rule for such paths (relative, no "..", naming a
+/// file), or "" when it keeps it: the lexical part of the rule, which the scene loader applies
+/// too, before anything is on disk to look at.
+std::string scene_path_problem(const std::string& path);
+
 /// Refuses (OutputPathError) a target that is not a regular file or absent, a parent component
 /// that exists but is not a folder, and for PathOrigin::scene an absolute path, a ".." or a
 /// symbolic link on the way. Creates nothing.

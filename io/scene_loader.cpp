@@ -25,6 +25,7 @@
 
 #include "core/model/run_estimate.hpp"
 #include "io/input_file.hpp"
+#include "io/safe_output.hpp"
 #include "io/scene_table.hpp"
 
 namespace ctrfe {
@@ -580,20 +581,11 @@ ShellOptions read_shell(const Section& s) {
 }
 
 /// A scene's output path is relative and stays inside the working directory (docs/scenes.md,
-/// [output]); --out on the command line may name any path. What lies on disk at the path is
-/// checked when a run starts (io/safe_output.hpp).
+/// [output]; the rule is io/safe_output.hpp's). What lies on disk at the path is checked when a
+/// run starts.
 void check_scene_path(const Section& s, std::string_view key, const std::string& path) {
-  if (path.empty()) s.fail(key, "must be a non-empty path (got \"\")");
-  const std::filesystem::path p(path);
-  if (p.is_absolute())
-    s.fail(key, "must be a relative path inside the working directory (got " + quote(path) +
-                    "); --out on the command line may name any path");
-  for (const auto& part : p)
-    if (part == "..")
-      s.fail(key, "may not climb out of the working directory with \"..\" (got " + quote(path) +
-                      "); --out on the command line may name any path");
-  if (!p.has_filename() || p.filename() == ".")
-    s.fail(key, "must name a file, not a folder (got " + quote(path) + ")");
+  if (const std::string why = scene_path_problem(path); !why.empty())
+    s.fail(key, why + " (got " + quote(path) + ")");
 }
 
 RunLimits read_limits(const Section& s) {
