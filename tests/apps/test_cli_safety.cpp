@@ -10,6 +10,7 @@
 #include <sys/sysmacros.h>
 
 #include <chrono>
+#include <cstdlib>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -146,6 +147,36 @@ TEST_F(Cli, AbsurdValuesAreRefusedByValidateAndRunNamingTheKey) {
       run_ctrfe("validate " + scene("robot_c") +
                 " --set actuation.step_deg=0.0001 --set limits.max_states=8000000");
   EXPECT_EQ(raised.status, 0) << raised.out;
+}
+
+/// The number after `label` in `text` (the estimate line ctrfe prints), or -1.
+double number_after(const std::string& text, const std::string& label) {
+  const auto at = text.find(label);
+  return at == std::string::npos ? -1.0 : std::atof(text.c_str() + at + label.size());
+}
+
+// The estimate a run prints (and the limits are checked against) counts what the run then does:
+// the shell mesh's nodes are the mesher's (8 around times the rings of the stored centreline),
+// and the states or time steps are an upper bound of those computed.
+TEST_F(Cli, TheEstimateCountsTheMeshAndBoundsTheStates) {
+  const fs::path h5 = dir_ / "t.h5";
+  const Outcome shell = run_ctrfe("run " + scene("tube_turn") + " --out " + h5.string() +
+                                      " --set actuation.to_deg=30" + k_small_shell + " --no-plot",
+                                  true);
+  ASSERT_EQ(shell.status, 0) << shell.out;
+  const ctrfe::RunResult r = ctrfe::read_results(h5.string());
+  ASSERT_FALSE(r.backbones.empty());
+  EXPECT_EQ(number_after(shell.out, "time steps on "), 8.0 * double(r.backbones[0].points.size()))
+      << shell.out;
+  const double steps = double(r.time_series.front().values.size() - 1);
+  EXPECT_GE(number_after(shell.out, "estimate: "), steps) << shell.out;
+  const Outcome kinematic =
+      run_ctrfe("run " + scene("robot_c") + " --out " + (dir_ / "c.h5").string() + " --no-plot");
+  ASSERT_EQ(kinematic.status, 0) << kinematic.out;
+  std::size_t states = 0;
+  for (const auto& sweep : ctrfe::read_results((dir_ / "c.h5").string()).sweeps)
+    states += sweep.alpha_m_deg.size();
+  EXPECT_GE(number_after(kinematic.out, "estimate: "), double(states)) << kinematic.out;
 }
 
 TEST_F(Cli, SceneFromAFifoOrADeviceIsRefusedWithoutWaiting) {
