@@ -260,6 +260,7 @@ int run_command(const RunOptions& o) {
     return run_verification_scenes({o.scene_path}, v);
   }
   exec::profiling::reset();
+  exec::profiling::set_enabled(o.profile);  // off, a dispatch pays one relaxed load
   std::vector<Override> overrides = o.overrides;
   if (!o.fidelity.empty()) overrides.push_back({"scene.fidelity", json_quoted(o.fidelity)});
   Scene scene;

@@ -1,8 +1,16 @@
 # SPDX-License-Identifier: MIT
-# ctrfe_core: execution layer, model data, solvers and the kinematic model.
+# ctrfe_exec: the execution layer alone (spaces, Views, dispatch, profiling): no Eigen beyond its
+# headers, nothing host-only.
+add_library(ctrfe_exec exec/execution_space.cpp exec/memory_space.cpp exec/parallel.cpp
+                       exec/profiling.cpp)
+target_include_directories(ctrfe_exec PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(ctrfe_exec PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX PRIVATE ctrfe_warnings)
+if(CTRFE_BOUNDS_CHECK)
+  target_compile_definitions(ctrfe_exec PUBLIC CTRFE_BOUNDS_CHECK=1)
+endif()
+
+# ctrfe_core: model data, solvers and the kinematic model.
 add_library(ctrfe_core
-  exec/execution_space.cpp
-  exec/profiling.cpp
   model/run_result.cpp
   model/run_estimate.cpp
   kinematic/tube_set.cpp
@@ -20,13 +28,10 @@ add_library(ctrfe_core
   dynamics/time_integrator.cpp dynamics/reference_systems.cpp
 )
 target_include_directories(ctrfe_core PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(ctrfe_core PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX PRIVATE ctrfe_warnings)
+target_link_libraries(ctrfe_core PUBLIC ctrfe_exec PRIVATE ctrfe_warnings)
 # CHOLMOD (SuiteSparse) behind solvers/sparse_direct.cpp only: its headers stay private.
 find_path(CHOLMOD_INCLUDE_DIR cholmod.h PATH_SUFFIXES suitesparse REQUIRED)
 find_library(CHOLMOD_LIBRARY cholmod REQUIRED)
 target_include_directories(ctrfe_core SYSTEM PRIVATE ${CHOLMOD_INCLUDE_DIR})
 target_link_libraries(ctrfe_core PRIVATE ${CHOLMOD_LIBRARY})
-if(CTRFE_BOUNDS_CHECK)
-  target_compile_definitions(ctrfe_core PUBLIC CTRFE_BOUNDS_CHECK=1)
-endif()
 target_compile_definitions(ctrfe_core PUBLIC CTRFE_VERSION="${PROJECT_VERSION}")

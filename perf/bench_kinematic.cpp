@@ -44,9 +44,8 @@ struct RobotSpec {
   const char* name;
   double rho_outer, rho_inner;
 };
-constexpr RobotSpec kRobots[] = {{"robot_a", 242.0, 260.0},
-                                 {"robot_b", 154.0, 154.0},
-                                 {"robot_c", 93.0, 93.0}};
+constexpr RobotSpec kRobots[] = {
+    {"robot_a", 242.0, 260.0}, {"robot_b", 154.0, 154.0}, {"robot_c", 93.0, 93.0}};
 
 /// The scenes/robot_*.toml geometry built in code, for designs that have no scene file (the batch)
 /// and as the fallback when the loader cannot read a scene file.
@@ -198,7 +197,7 @@ void bm_state_solve_batch(benchmark::State& state, int threads) {
   std::vector<WalkTotals> totals(kBatchDesigns);
   long states = 0, newton = 0;
   for (auto _ : state) {
-    ctrfe::exec::parallel_for("bench::batch", designs.size(), [&](std::size_t i) {
+    ctrfe::exec::host_parallel_for("bench::batch", designs.size(), [&](std::size_t i) {
       totals[i] = walk(designs[i]->bvp, kBatchLastDeg, x[i], shots[i]);
     });
     bool ok = true;

@@ -145,7 +145,7 @@ void bm_peak(benchmark::State& state, int threads, ChainKernel kernel, double fl
   const auto nt = static_cast<std::size_t>(threads);
   std::vector<Slot> out(nt);
   for (auto _ : state) {
-    exec::parallel_for("bench_machine/peak", nt, [&](std::size_t t) {
+    exec::host_parallel_for("bench_machine/peak", nt, [&](std::size_t t) {
       out[t].value = kernel(kSteps, 1.0 + static_cast<double>(t));
     });
     benchmark::DoNotOptimize(out.data());
@@ -189,8 +189,8 @@ void bm_core_clock(benchmark::State& state, int threads) {
   const auto nt = static_cast<std::size_t>(threads);
   std::vector<USlot> out(nt);
   for (auto _ : state) {
-    exec::parallel_for("bench_machine/clock", nt,
-                       [&](std::size_t t) { out[t].value = add_chain(kClockSteps, t); });
+    exec::host_parallel_for("bench_machine/clock", nt,
+                            [&](std::size_t t) { out[t].value = add_chain(kClockSteps, t); });
     benchmark::DoNotOptimize(out.data());
     benchmark::ClobberMemory();
   }
@@ -247,7 +247,7 @@ class StreamArrays {
     double* a = a_;
     double* b = b_;
     double* c = c_;
-    exec::parallel_for("bench_machine/first_touch", kStreamN, [=](std::size_t i) {
+    exec::host_parallel_for("bench_machine/first_touch", kStreamN, [=](std::size_t i) {
       a[i] = 0.0;
       b[i] = 1.0;
       c[i] = 2.0;
@@ -296,10 +296,10 @@ void bm_stream(benchmark::State& state, int threads, StreamKernel kernel) {
   // write a kernel; GCC vectorises the loop it is inlined into (SSE2 movupd/mulpd/addpd).
   for (auto _ : state) {
     if (kernel == StreamKernel::copy)
-      exec::parallel_for("bench_machine/copy", kStreamN, [=](std::size_t i) { a[i] = b[i]; });
+      exec::host_parallel_for("bench_machine/copy", kStreamN, [=](std::size_t i) { a[i] = b[i]; });
     else
-      exec::parallel_for("bench_machine/triad", kStreamN,
-                         [=](std::size_t i) { a[i] = b[i] + s * c[i]; });
+      exec::host_parallel_for("bench_machine/triad", kStreamN,
+                              [=](std::size_t i) { a[i] = b[i] + s * c[i]; });
     benchmark::ClobberMemory();
   }
   const double expect = kernel == StreamKernel::copy ? 1.0 : 1.0 + s * 2.0;

@@ -65,9 +65,9 @@ PeerTube peer_tube() {
   spec.n_axial = {120};
   PeerTube t;
   t.mesh = mesh::build_tube_mesh(spec);
-  t.system = std::make_unique<ShellSystem>(t.mesh.x, t.mesh.director, t.mesh.thickness,
-                                           t.mesh.connectivity,
-                                           kernels::mitc4::Material{48870.0, 0.3});
+  t.system =
+      std::make_unique<ShellSystem>(t.mesh.x, t.mesh.director, t.mesh.thickness,
+                                    t.mesh.connectivity, kernels::mitc4::Material{48870.0, 0.3});
   for (int n : t.mesh.node_sets.at("base"))
     for (std::size_t d = 0; d < 5; ++d) t.system->fix(5 * std::size_t(n) + d);
   return t;
@@ -187,8 +187,7 @@ void BM_NewtonStep(benchmark::State& state) {
   exec::initialize(static_cast<int>(state.range(1)));
   using kernels::LinearSolverKind;
   const LinearSolverKind kinds[] = {LinearSolverKind::direct, LinearSolverKind::cg_block_jacobi,
-                                    LinearSolverKind::cg_two_level,
-                                    LinearSolverKind::cg_two_level};
+                                    LinearSolverKind::cg_two_level, LinearSolverKind::cg_two_level};
   const char* labels[] = {"direct", "cg_block_jacobi", "cg_two_level_rings", "cg_two_level_nodes"};
   const auto which = static_cast<std::size_t>(state.range(0));
   state.SetLabel(labels[which]);
@@ -212,6 +211,7 @@ void BM_NewtonStep(benchmark::State& state) {
     opt.krylov.relative_tolerance = 1e-8;
     opt.two_level.layout = kernels::tube_rings(t.mesh);
     if (which == 3) opt.two_level.smoother = kernels::RodSmoother::nodal_blocks;
+    exec::profiling::set_enabled(true);  // phase_seconds reads the records
     exec::profiling::reset();
     state.ResumeTiming();
     const kernels::StaticReport rep = kernels::solve_static(*t.system, load, nullptr, opt);

@@ -248,6 +248,7 @@ int main(int argc, char** argv) {
       dynamics::make_scheme(args.scheme)->describe().c_str(), opt.dt,
       dynamics::to_string(args.solver), args.tolerance, args.threads,
       args.rigid_start ? "with the rigid turn's velocity" : "at rest");
+  exec::profiling::set_enabled(true);  // the split below reads the records
   exec::profiling::reset();
   const auto t0 = std::chrono::steady_clock::now();
   ti.initialize(0.0, v0);

@@ -32,8 +32,9 @@ void EffectiveOperator::apply(const Vector& x, const Vector& y) const {
   solvers::check_conformant(*this, x, y, "EffectiveOperator::apply");
   const Vector p = free_, xf = xf_, tmp = tmp_;
   const std::size_t n = size();
-  exec::parallel_for("keff::mask", exec::RangePolicy<>(0, n),
-                     [=](std::size_t i) { xf(i) = p(i) * x(i); });
+  exec::parallel_for(
+      "keff::mask", exec::RangePolicy<>(0, n),
+      CTRFE_LAMBDA(p, x, xf)(std::size_t i) { xf(i) = p(i) * x(i); });
   if (c_.stiffness != 0.0) {
     system_.apply(Operator::stiffness, xf, y);
     if (c_.stiffness != 1.0) solvers::blas::scale<>(c_.stiffness, y, y);
@@ -49,8 +50,9 @@ void EffectiveOperator::apply(const Vector& x, const Vector& y) const {
     solvers::blas::axpy<>(c_.damping, tmp, y);
   }
   // Fixed rows: the identity's, so a Krylov solve leaves the zero right-hand side there at zero.
-  exec::parallel_for("keff::unmask", exec::RangePolicy<>(0, n),
-                     [=](std::size_t i) { y(i) = p(i) * y(i) + (1.0 - p(i)) * x(i); });
+  exec::parallel_for(
+      "keff::unmask", exec::RangePolicy<>(0, n),
+      CTRFE_LAMBDA(p, x, y)(std::size_t i) { y(i) = p(i) * y(i) + (1.0 - p(i)) * x(i); });
 }
 
 SparseMatrix assemble_effective(const SecondOrderSystem& system, const EffectiveCoefficients& c,

@@ -26,11 +26,13 @@ void combine(const Vector& out, std::initializer_list<std::pair<double, Vector>>
     x[m] = xj;
     ++m;
   }
-  exec::parallel_for("dyn::combine", exec::RangePolicy<>(0, out.size()), [=](std::size_t i) {
-    double s = 0.0;
-    for (std::size_t j = 0; j < m; ++j) s += w[j] * x[j](i);
-    out(i) = s;
-  });
+  exec::parallel_for(
+      "dyn::combine", exec::RangePolicy<>(0, out.size()),
+      CTRFE_LAMBDA(w, x, m, out)(std::size_t i) {
+        double s = 0.0;
+        for (std::size_t j = 0; j < m; ++j) s += w[j] * x[j](i);
+        out(i) = s;
+      });
 }
 
 std::string fmt(double v) {

@@ -76,7 +76,7 @@ double masked_norm(const Vector& x, const Vector& p) {
   double s = 0.0;
   exec::parallel_reduce(
       "dyn::mnorm", exec::RangePolicy<>(0, x.size()),
-      [=](std::size_t i, double& acc) { acc += p(i) * x(i) * x(i); }, s);
+      CTRFE_LAMBDA(p, x)(std::size_t i, double& acc) { acc += p(i) * x(i) * x(i); }, s);
   return std::sqrt(s);
 }
 
@@ -86,14 +86,19 @@ double masked_work(const Vector& x, const Vector& y, const Vector& z1, const Vec
   double s = 0.0;
   exec::parallel_reduce(
       "dyn::work", exec::RangePolicy<>(0, x.size()),
-      [=](std::size_t i, double& acc) { acc += p(i) * 0.5 * (x(i) + y(i)) * (z1(i) - z0(i)); }, s);
+      CTRFE_LAMBDA(p, x, y, z1, z0)(std::size_t i, double& acc) {
+        acc += p(i) * 0.5 * (x(i) + y(i)) * (z1(i) - z0(i));
+      },
+      s);
   return s;
 }
 
 bool all_finite(const Vector& x) {
-  for (std::size_t i = 0; i < x.size(); ++i)
-    if (!std::isfinite(x(i))) return false;
-  return true;
+  int bad = 0;
+  exec::parallel_reduce(
+      "dyn::finite", exec::RangePolicy<>(0, x.size()),
+      CTRFE_LAMBDA(x)(std::size_t i, int& acc) { acc += std::isfinite(x(i)) ? 0 : 1; }, bad);
+  return bad == 0;
 }
 
 }  // namespace
@@ -133,8 +138,9 @@ TimeIntegrator::~TimeIntegrator() = default;
 
 void TimeIntegrator::mask(const Vector& x) const {
   const Vector p = free_;
-  exec::parallel_for("dyn::mask", exec::RangePolicy<>(0, x.size()),
-                     [=](std::size_t i) { x(i) *= p(i); });
+  exec::parallel_for(
+      "dyn::mask", exec::RangePolicy<>(0, x.size()),
+      CTRFE_LAMBDA(p, x)(std::size_t i) { x(i) *= p(i); });
 }
 
 void TimeIntegrator::initialize(double t0, const Vector& v0) {
@@ -194,8 +200,9 @@ void TimeIntegrator::initialize(double t0, const Vector& v0, const Vector& a0) {
     // M a0 = r - C v0 - f(u0)
     const Vector rhs = w.rhs;
     const Vector r = r_, d = d_, f = f_;
-    exec::parallel_for("dyn::a0_rhs", exec::RangePolicy<>(0, n_),
-                       [=](std::size_t i) { rhs(i) = r(i) - d(i) - f(i); });
+    exec::parallel_for(
+        "dyn::a0_rhs", exec::RangePolicy<>(0, n_),
+        CTRFE_LAMBDA(rhs, r, d, f)(std::size_t i) { rhs(i) = r(i) - d(i) - f(i); });
     mask(rhs);
     blas::fill<>(0.0, a_);
     std::string why;
@@ -231,7 +238,7 @@ void TimeIntegrator::record(double dt, int iterations, int cuts, double dw_ext, 
   const Vector v = v_, p = free_;
   exec::parallel_reduce(
       "dyn::kinetic", exec::RangePolicy<>(0, n_),
-      [=](std::size_t i, double& acc) { acc += p(i) * v(i) * mv(i); }, ke);
+      CTRFE_LAMBDA(p, v, mv)(std::size_t i, double& acc) { acc += p(i) * v(i) * mv(i); }, ke);
   rec.kinetic_energy = 0.5 * ke;
   rec.strain_energy = system_.strain_energy();
   rec.external_work = w_ext_;
@@ -375,10 +382,12 @@ bool TimeIntegrator::solve_substep(int k, double h, Attempt& w) {
     {
       const Vector a = w.a, v = w.v, ak = s.a_known, vk = s.v_known, d = du;
       const double ka = s.k_a, kv = s.k_v;
-      exec::parallel_for("dyn::rates", exec::RangePolicy<>(0, n_), [=](std::size_t i) {
-        a(i) = ka * d(i) + ak(i);
-        v(i) = kv * d(i) + vk(i);
-      });
+      exec::parallel_for(
+          "dyn::rates", exec::RangePolicy<>(0, n_),
+          CTRFE_LAMBDA(a, v, ak, vk, d, ka, kv)(std::size_t i) {
+            a(i) = ka * d(i) + ak(i);
+            v(i) = kv * d(i) + vk(i);
+          });
     }
     mask(w.a);
     mask(w.v);
@@ -399,12 +408,15 @@ bool TimeIntegrator::solve_substep(int k, double h, Attempt& w) {
       const Vector res = w.res, ma = w.ma, man = w.ma_n, d = w.d, f = w.f, r = w.r, dn = d_,
                    fn = f_, rn = r_;
       const bool with_n = s.alpha_f != 0.0, with_an = s.alpha_m != 0.0;
-      exec::parallel_for("dyn::residual", exec::RangePolicy<>(0, n_), [=](std::size_t i) {
-        double x = w_a * ma(i) + d(i) + f(i) - r(i);
-        if (with_an) x += w_an * man(i);
-        if (with_n) x += w_n * (dn(i) + fn(i) - rn(i));
-        res(i) = x;
-      });
+      exec::parallel_for(
+          "dyn::residual", exec::RangePolicy<>(0, n_),
+          CTRFE_LAMBDA(res, ma, man, d, f, r, dn, fn, rn, with_n, with_an, w_a, w_an,
+                       w_n)(std::size_t i) {
+            double x = w_a * ma(i) + d(i) + f(i) - r(i);
+            if (with_an) x += w_an * man(i);
+            if (with_n) x += w_n * (dn(i) + fn(i) - rn(i));
+            res(i) = x;
+          });
     }
     mask(w.res);
     norm = masked_norm(w.res, free_);
@@ -432,11 +444,11 @@ bool TimeIntegrator::solve_substep(int k, double h, Attempt& w) {
     }
     if (!admitted) {
       const std::string reason = system_.rejection();
-      w.why = "the system rejected the configuration (evaluate returned false" +
-              (reason.empty() ? std::string() : ": " + reason) + ")" +
-              (it > 0 ? " after " + std::to_string(nw.max_backtracks) +
-                            " halvings of the correction"
-                      : std::string());
+      w.why =
+          "the system rejected the configuration (evaluate returned false" +
+          (reason.empty() ? std::string() : ": " + reason) + ")" +
+          (it > 0 ? " after " + std::to_string(nw.max_backtracks) + " halvings of the correction"
+                  : std::string());
       w.failed_substep = k;
       return false;
     }

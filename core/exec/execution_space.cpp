@@ -3,8 +3,10 @@
 
 #include <omp.h>
 
+#include <cstdio>
 #include <stdexcept>
 
+#include "core/exec/memory_space.hpp"
 #include "core/exec/view.hpp"
 
 namespace ctrfe::exec {
@@ -18,9 +20,16 @@ int OpenMP::concurrency() {
   return g_backend == Backend::openmp ? g_threads : omp_get_max_threads();
 }
 
-void initialize(int threads) {
+void initialize(int threads) { initialize(InitArguments{.threads = threads}); }
+
+void initialize(const InitArguments& arguments) {
+  int threads = arguments.threads;
   if (threads < 0) throw std::invalid_argument("threads must be >= 0 (0 = all hardware threads)");
   if (threads == 0) threads = omp_get_num_procs();
+  if (threads > kMaxThreads)
+    throw std::invalid_argument("threads must be <= " + std::to_string(kMaxThreads) + ", not " +
+                                std::to_string(threads));
+  detail::set_checked_device(arguments.checked_device);
   g_threads = threads;
   g_backend = threads == 1 ? Backend::serial : Backend::openmp;
   if (g_backend == Backend::openmp) omp_set_num_threads(threads);
@@ -31,10 +40,12 @@ int concurrency() { return g_threads; }
 std::string backend_name() { return g_backend == Backend::serial ? "Serial" : "OpenMP"; }
 
 namespace detail {
-void throw_out_of_bounds(const std::string& label, int dim, std::size_t index, std::size_t extent) {
-  throw std::out_of_range("View '" + label + "': index " + std::to_string(index) +
-                          " out of range [0, " + std::to_string(extent) + ") in dimension " +
-                          std::to_string(dim));
+void out_of_bounds(const char* label, int dim, std::size_t index, std::size_t extent,
+                   const std::source_location& where) {
+  char what[256];
+  std::snprintf(what, sizeof what, "View '%s': index %zu out of range [0, %zu) in dimension %d",
+                label, index, extent, dim);
+  kernel_abort(what, where.file_name(), where.line());
 }
 }  // namespace detail
 

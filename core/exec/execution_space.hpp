@@ -25,10 +25,24 @@ struct DefaultExecutionSpace {
   static constexpr const char* name() { return "Default"; }
 };
 
-/// Selects the backend and the thread count: threads == 1 -> Serial, threads > 1 -> OpenMP with
-/// that many threads, threads == 0 -> all hardware threads (OpenMP; Serial on a one-processor
-/// machine, by the rule for 1). Throws std::invalid_argument for threads < 0. May be called again
-/// to switch (tests and benchmarks do).
+/// The most threads a dispatch uses (reductions keep one partial per thread on the stack).
+inline constexpr int kMaxThreads = 1024;
+
+/// What initialize() sets up (Kokkos' InitializationSettings).
+struct InitArguments {
+  /// 1 -> Serial, > 1 -> OpenMP with that many threads, 0 -> all hardware threads (OpenMP;
+  /// Serial on a one-processor machine, by the rule for 1). At most kMaxThreads.
+  int threads = 1;
+  /// DeviceSpace Views allocated from now on are checked device memory (memory_space.hpp): the
+  /// host faults on touching them outside a dispatch or deep_copy. Tests turn it on.
+  bool checked_device = false;
+};
+
+/// Selects the backend, the thread count and whether device memory is checked. Throws
+/// std::invalid_argument for threads < 0 or > kMaxThreads. May be called again to switch (tests
+/// and benchmarks do; Views keep the kind of memory they were allocated in).
+void initialize(const InitArguments& arguments);
+/// initialize({.threads = threads}): the checked device off.
 void initialize(int threads);
 
 /// The backend DefaultExecutionSpace dispatches to.

@@ -1,28 +1,39 @@
 // SPDX-License-Identifier: MIT
 #pragma once
 /// @file parallel.hpp
-/// Kokkos-style dispatch: `parallel_for(label, RangePolicy<Space>(b, e), f)` calls f(i) for every i
-/// in [b, e); `parallel_reduce(label, policy, f, Reducer(result))` calls f(i, update) with a
-/// per-thread accumulator and joins them into result (Sum, Max, Min; a plain scalar means Sum).
-/// Every dispatch is labelled and timed (profiling.hpp).
+/// Kokkos-style dispatch of kernels (kernel.hpp):
+///   parallel_for(label, RangePolicy<Space>(b, e), CTRFE_LAMBDA(...)(std::size_t i) {...})
+/// calls the body for every i in [b, e);
+///   parallel_reduce(label, policy, CTRFE_LAMBDA(...)(std::size_t i, T& acc) {...}, Reducer(r))
+/// gives each thread an accumulator and joins them into r (Sum, Max, Min; a plain scalar means
+/// Sum; T may be exec::Array<double, N> for several sums in one pass).
+/// Host work that is not a kernel (it reads host containers, calls FCL, ...) is a host task:
+///   host_parallel_for(label, n, any_callable)
 ///
 /// Semantics shared by both backends, so results do not depend on the backend:
-/// - iterations may run in any order and concurrently: f must not depend on order;
+/// - iterations may run in any order and concurrently: the body must not depend on order;
 /// - reductions are deterministic for a given thread count: each thread reduces one contiguous
 ///   (static) chunk, and the chunks are joined in thread order;
-/// - a dispatch from inside another dispatch runs serially in the calling thread (no nested teams).
+/// - a dispatch from a host task's thread while another runs goes serially in that thread (no
+///   nested teams); a dispatch from inside a kernel aborts (a device kernel cannot launch one).
+///
+/// A dispatch allocates nothing (the reduction partials sit on the stack), takes no lock, and when
+/// profiling is off costs one relaxed load beyond the loop (profiling.hpp). With the checked
+/// device on, it opens device memory for the kernel's duration (memory_space.hpp).
 
 #include <omp.h>
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cstddef>
 #include <cstdint>
 #include <limits>
-#include <string>
-#include <vector>
+#include <type_traits>
 
 #include "core/exec/execution_space.hpp"
+#include "core/exec/kernel.hpp"
+#include "core/exec/memory_space.hpp"
 #include "core/exec/profiling.hpp"
 
 namespace ctrfe::exec {
@@ -36,12 +47,25 @@ struct RangePolicy {
   RangePolicy(std::size_t b, std::size_t e) : begin(b), end(std::max(b, e)) {}
 };
 
+/// N values reduced together (Kokkos' array reductions): one pass, one synchronisation.
+template <class T, std::size_t N>
+struct Array {
+  static constexpr bool kernel_value = true;
+  T value[N]{};
+  T& operator[](std::size_t i) { return value[i]; }
+  const T& operator[](std::size_t i) const { return value[i]; }
+  Array& operator+=(const Array& o) {
+    for (std::size_t i = 0; i < N; ++i) value[i] += o.value[i];
+    return *this;
+  }
+};
+
 template <class T>
 struct Sum {
   using value_type = T;
   T& result;
   explicit Sum(T& r) : result(r) {}
-  static T identity() { return T(0); }
+  static T identity() { return T{}; }
   static void join(T& a, const T& b) { a += b; }
 };
 template <class T>
@@ -61,11 +85,21 @@ struct Min {
   static void join(T& a, const T& b) { a = std::min(a, b); }
 };
 
+/// Dispatches (parallel_for and parallel_reduce) this thread has issued: the count of parallel
+/// regions a solver iteration costs, as perf/ reports it.
+std::uint64_t dispatch_count();
+
 namespace detail {
+
+template <class>
+inline constexpr bool always_false = false;
+
+void count_dispatch();
+[[noreturn]] void dispatch_in_kernel(const char* label);
 
 template <class Space>
 bool runs_on_openmp() {
-  if (omp_in_parallel()) return false;  // nested dispatch: run in the calling thread
+  if (omp_in_parallel()) return false;  // from a host task's thread: run in the calling thread
   if constexpr (std::is_same_v<Space, OpenMP>) return true;
   if constexpr (std::is_same_v<Space, Serial>) return false;
   return default_backend() == Backend::openmp;
@@ -76,78 +110,180 @@ int threads_of() {
   return concurrency();
 }
 
-class DispatchTimer {
+/// Times a dispatch when profiling is on; otherwise one relaxed load.
+class DispatchProfile {
  public:
-  explicit DispatchTimer(const std::string& label)
-      : label_(label), start_(std::chrono::steady_clock::now()) {}
-  ~DispatchTimer() {
-    profiling::record_kernel(
-        label_, std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count());
+  explicit DispatchProfile(const char* label) : label_(profiling::enabled() ? label : nullptr) {
+    if (label_) start_ = std::chrono::steady_clock::now();
   }
-  DispatchTimer(const DispatchTimer&) = delete;
-  DispatchTimer& operator=(const DispatchTimer&) = delete;
+  ~DispatchProfile() {
+    if (label_)
+      profiling::record_kernel(
+          label_, std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count());
+  }
+  DispatchProfile(const DispatchProfile&) = delete;
+  DispatchProfile& operator=(const DispatchProfile&) = delete;
 
  private:
-  const std::string& label_;
+  const char* label_;
   std::chrono::steady_clock::time_point start_;
 };
 
+/// What every dispatch does first: refuse to run inside a kernel, count, profile, open device
+/// memory.
+class Dispatch {
+ public:
+  explicit Dispatch(const char* label) : profile_(label) {
+    if (in_kernel()) dispatch_in_kernel(label);
+    count_dispatch();
+  }
+
+ private:
+  DispatchProfile profile_;
+  DeviceAccess access_;
+};
+
+template <class F>
+void require_kernel() {
+  static_assert(is_kernel_v<F>,
+                "a dispatch takes a kernel written as CTRFE_LAMBDA(captures...)(args) {...} "
+                "(kernel.hpp); host work over host data is exec::host_parallel_for");
+}
+
 }  // namespace detail
 
-template <class Space, class Functor>
-void parallel_for(const std::string& label, const RangePolicy<Space>& policy, const Functor& f) {
-  detail::DispatchTimer timer(label);
-  const auto b = static_cast<std::int64_t>(policy.begin);
-  const auto e = static_cast<std::int64_t>(policy.end);
-  if (detail::runs_on_openmp<Space>()) {
-#pragma omp parallel for schedule(static) num_threads(detail::threads_of <Space>())
-    for (std::int64_t i = b; i < e; ++i) f(static_cast<std::size_t>(i));
-  } else {
-    for (std::int64_t i = b; i < e; ++i) f(static_cast<std::size_t>(i));
+namespace detail {
+
+/// run(lo, hi) on contiguous chunks of [b, e), one per thread in thread order, on `threads` OpenMP
+/// threads or (threads == 0) in the calling thread.
+template <class Run>
+void for_chunks(std::int64_t b, std::int64_t e, int threads, const Run& run) {
+  if (threads == 0) {
+    run(b, e);
+    return;
+  }
+#pragma omp parallel num_threads(threads)
+  {
+    const std::int64_t nt = omp_get_num_threads(), t = omp_get_thread_num();
+    const std::int64_t n = e - b, chunk = n / nt, extra = n % nt;
+    const std::int64_t lo = b + t * chunk + std::min(t, extra);
+    run(lo, lo + chunk + (t < extra ? 1 : 0));
+  }
+}
+
+/// run(lo, hi, acc) on the chunks of for_chunks, each with its own accumulator, joined in thread
+/// order into the result.
+template <class T, class Reducer, class Run>
+T reduce_chunks(std::int64_t b, std::int64_t e, int threads, const Run& run) {
+  T total = Reducer::identity();
+  if (threads == 0) {
+    run(b, e, total);
+    return total;
+  }
+  // One cache line (or more) per thread's partial, on this stack: no false sharing and no
+  // allocation per call.
+  struct alignas(64) Slot {
+    T value;
+  };
+  std::array<Slot, kMaxThreads> partial;
+  int used = 1;
+#pragma omp parallel num_threads(threads)
+  {
+    const std::int64_t nt = omp_get_num_threads(), t = omp_get_thread_num();
+    const std::int64_t n = e - b, chunk = n / nt, extra = n % nt;
+    const std::int64_t lo = b + t * chunk + std::min(t, extra);
+    T local = Reducer::identity();
+    run(lo, lo + chunk + (t < extra ? 1 : 0), local);
+    partial[static_cast<std::size_t>(t)].value = local;
+    if (t == 0) used = static_cast<int>(nt);
+  }
+  for (int k = 0; k < used; ++k) Reducer::join(total, partial[static_cast<std::size_t>(k)].value);
+  return total;
+}
+
+/// OpenMP threads a dispatch on Space uses from here, 0 for the calling thread alone.
+template <class Space>
+int dispatch_threads() {
+  return runs_on_openmp<Space>() ? threads_of<Space>() : 0;
+}
+inline int host_task_threads() {
+  return !omp_in_parallel() && default_backend() == Backend::openmp ? concurrency() : 0;
+}
+
+}  // namespace detail
+
+template <class Space, class F>
+void parallel_for(const char* label, const RangePolicy<Space>& policy, const F& kernel) {
+  detail::require_kernel<F>();
+  if constexpr (is_kernel_v<F>) {
+    detail::Dispatch dispatch(label);
+    const auto& body = kernel.body;
+    detail::for_chunks(static_cast<std::int64_t>(policy.begin),
+                       static_cast<std::int64_t>(policy.end), detail::dispatch_threads<Space>(),
+                       [&](std::int64_t lo, std::int64_t hi) noexcept {
+                         const detail::KernelScope scope;
+                         for (std::int64_t i = lo; i < hi; ++i) body(static_cast<std::size_t>(i));
+                       });
   }
 }
 
 /// parallel_for over [0, n) in the default space.
-template <class Functor>
-void parallel_for(const std::string& label, std::size_t n, const Functor& f) {
-  parallel_for(label, RangePolicy<>(0, n), f);
+template <class F>
+void parallel_for(const char* label, std::size_t n, const F& kernel) {
+  parallel_for(label, RangePolicy<>(0, n), kernel);
 }
 
-template <class Space, class Functor, template <class> class Reducer, class T>
-void parallel_reduce(const std::string& label, const RangePolicy<Space>& policy, const Functor& f,
+template <class Space, class F, template <class> class Reducer, class T>
+void parallel_reduce(const char* label, const RangePolicy<Space>& policy, const F& kernel,
                      Reducer<T> reducer) {
-  detail::DispatchTimer timer(label);
-  const auto b = static_cast<std::int64_t>(policy.begin);
-  const auto e = static_cast<std::int64_t>(policy.end);
-  T total = Reducer<T>::identity();
-  if (detail::runs_on_openmp<Space>()) {
-    const int nt = detail::threads_of<Space>();
-    // One cache line per thread's partial: no false sharing, and no std::vector<bool> bit packing
-    // (neighbouring bits of one word written by two threads race).
-    struct alignas(64) Slot {
-      T value;
-    };
-    std::vector<Slot> partial(static_cast<std::size_t>(nt), Slot{Reducer<T>::identity()});
-#pragma omp parallel num_threads(nt)
-    {
-      T local = Reducer<T>::identity();
-#pragma omp for schedule(static)
-      for (std::int64_t i = b; i < e; ++i) f(static_cast<std::size_t>(i), local);
-      partial[static_cast<std::size_t>(omp_get_thread_num())].value = local;
-    }
-    for (const Slot& p : partial) Reducer<T>::join(total, p.value);
-  } else {
-    for (std::int64_t i = b; i < e; ++i) f(static_cast<std::size_t>(i), total);
+  detail::require_kernel<F>();
+  if constexpr (is_kernel_v<F>) {
+    detail::Dispatch dispatch(label);
+    const auto& body = kernel.body;
+    reducer.result = detail::reduce_chunks<T, Reducer<T>>(
+        static_cast<std::int64_t>(policy.begin), static_cast<std::int64_t>(policy.end),
+        detail::dispatch_threads<Space>(), [&](std::int64_t lo, std::int64_t hi, T& acc) noexcept {
+          const detail::KernelScope scope;
+          for (std::int64_t i = lo; i < hi; ++i) body(static_cast<std::size_t>(i), acc);
+        });
   }
-  reducer.result = total;
 }
 
-/// A plain scalar result means Sum, as in Kokkos.
-template <class Space, class Functor, class T>
-requires std::is_arithmetic_v<T>
-void parallel_reduce(const std::string& label, const RangePolicy<Space>& policy, const Functor& f,
-                     T& result) {
-  parallel_reduce(label, policy, f, Sum<T>(result));
+/// A plain scalar (or exec::Array) result means Sum, as in Kokkos.
+template <class Space, class F, class T>
+requires(std::is_arithmetic_v<T> || is_kernel_value<T>::value) void parallel_reduce(
+    const char* label, const RangePolicy<Space>& policy, const F& kernel, T& result) {
+  parallel_reduce(label, policy, kernel, Sum<T>(result));
+}
+
+/// Host work, not a kernel: f(i) for i in [0, n) on the host threads of the default backend
+/// (OpenMP when it has more than one), any callable, any data; no device access is opened, so a
+/// task that touches checked device memory faults. From inside another host task it runs
+/// serially in the calling thread. Labelled and profiled as a dispatch, not counted as one.
+template <class F>
+void host_parallel_for(const char* label, std::size_t n, const F& f) {
+  detail::DispatchProfile profile(label);
+  detail::for_chunks(0, static_cast<std::int64_t>(n), detail::host_task_threads(),
+                     [&](std::int64_t lo, std::int64_t hi) {
+                       for (std::int64_t i = lo; i < hi; ++i) f(static_cast<std::size_t>(i));
+                     });
+}
+
+/// The host task's reduction: f(i, acc) with the semantics of parallel_reduce.
+template <class F, template <class> class Reducer, class T>
+void host_parallel_reduce(const char* label, std::size_t n, const F& f, Reducer<T> reducer) {
+  detail::DispatchProfile profile(label);
+  reducer.result = detail::reduce_chunks<T, Reducer<T>>(
+      0, static_cast<std::int64_t>(n), detail::host_task_threads(),
+      [&](std::int64_t lo, std::int64_t hi, T& acc) {
+        for (std::int64_t i = lo; i < hi; ++i) f(static_cast<std::size_t>(i), acc);
+      });
+}
+template <class F, class T>
+requires(std::is_arithmetic_v<T> ||
+         is_kernel_value<T>::value) void host_parallel_reduce(const char* label, std::size_t n,
+                                                              const F& f, T& result) {
+  host_parallel_reduce(label, n, f, Sum<T>(result));
 }
 
 }  // namespace ctrfe::exec

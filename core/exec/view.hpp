@@ -3,20 +3,32 @@
 /// @file view.hpp
 /// A Kokkos-style multidimensional array: owning, reference-counted (copies share the data, as
 /// Kokkos::View does), rank 1 to 3 given by the data type (`View<double*>`, `View<double**>`,
-/// `View<double***>`), with the memory layout as a type parameter:
+/// `View<double***>`), with the memory layout and the memory space as type parameters:
 /// - LayoutRight: the last index is contiguous (C order; the host default, as in Kokkos),
 /// - LayoutLeft: the first index is contiguous (Fortran order; coalesced on GPUs when the first
-///   index is the parallel one).
+///   index is the parallel one);
+/// - DeviceSpace (the default, the kernels' memory) or HostSpace (memory_space.hpp).
 /// The same kernel body `a(i, j)` serves both layouts. Keep the Kokkos names so that moving to
-/// Kokkos itself is a rename. Bounds are checked when CTRFE_BOUNDS_CHECK is defined (debug aid).
+/// Kokkos itself is a rename.
+///
+/// Host code reaches DeviceSpace data through a mirror, as with Kokkos on a GPU:
+///   auto h = create_mirror_view(d);   // HostSpace; the same memory when d is host-accessible
+///   deep_copy(h, d);                  // a no-op then, a copy when d is (checked) device memory
+/// Values are trivially copyable (a device copies bytes). Bounds are checked when
+/// CTRFE_BOUNDS_CHECK is defined (debug aid): an index out of range aborts, naming the View, the
+/// index and the caller's file and line (a kernel cannot throw).
 
 #include <algorithm>
 #include <array>
 #include <cstddef>
+#include <cstring>
 #include <memory>
+#include <source_location>
 #include <stdexcept>
 #include <string>
 #include <type_traits>
+
+#include "core/exec/memory_space.hpp"
 
 namespace ctrfe::exec {
 
@@ -24,23 +36,33 @@ struct LayoutRight {};
 struct LayoutLeft {};
 
 namespace detail {
-/// Value type and rank of a Kokkos data type: T* -> (T, 1), T** -> (T, 2), T*** -> (T, 3).
+/// Value type and rank of a Kokkos data type: T* -> (T, 1), T** -> (T, 2), T*** -> (T, 3);
+/// non_const: the data type with const taken off the value type.
 template <class D>
 struct DataTypeTraits {
   using value_type = D;
+  using non_const = std::remove_const_t<D>;
   static constexpr int rank = 0;
 };
 template <class D>
 struct DataTypeTraits<D*> {
   using value_type = typename DataTypeTraits<D>::value_type;
+  using non_const = typename DataTypeTraits<D>::non_const*;
   static constexpr int rank = DataTypeTraits<D>::rank + 1;
 };
 
-[[noreturn]] void throw_out_of_bounds(const std::string& label, int dim, std::size_t index,
-                                      std::size_t extent);
+/// Prints "View '<label>': index i out of range [0, n) in dimension d at file:line" and aborts.
+[[noreturn]] void out_of_bounds(const char* label, int dim, std::size_t index, std::size_t extent,
+                                const std::source_location& where);
+
+#ifdef CTRFE_BOUNDS_CHECK
+#define CTRFE_DETAIL_WHERE , const std::source_location& where = std::source_location::current()
+#else
+#define CTRFE_DETAIL_WHERE
+#endif
 }  // namespace detail
 
-template <class DataType, class Layout = LayoutRight>
+template <class DataType, class Layout = LayoutRight, class MemorySpace = DeviceSpace>
 class View {
   using traits = detail::DataTypeTraits<DataType>;
 
@@ -48,48 +70,69 @@ class View {
   using value_type = typename traits::value_type;
   using non_const_value_type = std::remove_const_t<value_type>;
   using layout_type = Layout;
+  using memory_space = MemorySpace;
+  using data_type = DataType;
+  using non_const_type = View<typename traits::non_const, Layout, MemorySpace>;
+  /// The host View type this one mirrors to (Kokkos' View::HostMirror), and the device one.
+  using HostMirror = View<DataType, Layout, HostSpace>;
+  using DeviceMirror = View<DataType, Layout, DeviceSpace>;
   static constexpr int rank = traits::rank;
   static_assert(rank >= 1 && rank <= 3, "View supports rank 1 to 3");
   static_assert(std::is_same_v<Layout, LayoutRight> || std::is_same_v<Layout, LayoutLeft>);
+  static_assert(is_memory_space_v<MemorySpace>);
+  static_assert(std::is_trivially_copyable_v<non_const_value_type>,
+                "View values must be trivially copyable (a device copies bytes)");
 
   View() = default;
 
   /// Allocates n0 x n1 x n2 values, zero-initialised (as Kokkos does). Unused extents must be 0.
   explicit View(std::string label, std::size_t n0, std::size_t n1 = 0, std::size_t n2 = 0)
-      : label_(std::move(label)), extents_{n0, rank > 1 ? n1 : 1, rank > 2 ? n2 : 1} {
+      : label_(std::make_shared<const std::string>(std::move(label))),
+        extents_{n0, rank > 1 ? n1 : 1, rank > 2 ? n2 : 1} {
     if ((rank < 2 && n1 != 0) || (rank < 3 && n2 != 0))
-      throw std::invalid_argument("View '" + label_ + "': more extents than its rank");
-    const std::size_t n = extents_[0] * extents_[1] * extents_[2];
-    owner_ = std::shared_ptr<non_const_value_type[]>(new non_const_value_type[n]());
-    data_ = owner_.get();
+      throw std::invalid_argument("View '" + *label_ + "': more extents than its rank");
+    detail::Allocation a =
+        detail::allocate(bytes(), std::is_same_v<MemorySpace, DeviceSpace>, label_->c_str());
+    owner_ = std::move(a.owner);
+    checked_ = a.checked;
+    data_ = static_cast<value_type*>(owner_.get());
     set_strides();
   }
 
-  /// A View of const values from a View of the same data (shares ownership).
+  /// A View of const values from a View of the same data, layout and space (shares ownership).
   template <class OtherData>
   requires(std::is_const_v<value_type>&&
                std::is_same_v<typename detail::DataTypeTraits<OtherData>::value_type,
                               non_const_value_type>&& detail::DataTypeTraits<OtherData>::rank ==
-           rank) View(const View<OtherData, Layout>& other)  // NOLINT: implicit, as Kokkos allows
-      : label_(other.label()),
-        owner_(other.owner()),
-        data_(other.data()),
-        extents_{other.extent(0), other.extent(1), other.extent(2)},
-        strides_{other.stride(0), other.stride(1), other.stride(2)} {}
+           rank) View(const View<OtherData, Layout, MemorySpace>& other)  // NOLINT: as Kokkos
+      : label_(other.label_),
+        owner_(other.owner_),
+        data_(other.data_),
+        checked_(other.checked_),
+        extents_(other.extents_),
+        strides_(other.strides_) {}
 
-  value_type& operator()(std::size_t i) const requires(rank == 1) {
-    check(0, i);
+  value_type& operator()(std::size_t i CTRFE_DETAIL_WHERE) const requires(rank == 1) {
+#ifdef CTRFE_BOUNDS_CHECK
+    check(0, i, where);
+#endif
     return data_[i];
   }
-  value_type& operator()(std::size_t i, std::size_t j) const requires(rank == 2) {
-    check(0, i);
-    check(1, j);
+  value_type& operator()(std::size_t i, std::size_t j CTRFE_DETAIL_WHERE) const
+      requires(rank == 2) {
+#ifdef CTRFE_BOUNDS_CHECK
+    check(0, i, where);
+    check(1, j, where);
+#endif
     return data_[i * strides_[0] + j * strides_[1]];
   }
-  value_type& operator()(std::size_t i, std::size_t j, std::size_t k) const requires(rank == 3) {
-    check(0, i);
-    check(1, j);
-    check(2, k);
+  value_type& operator()(std::size_t i, std::size_t j, std::size_t k CTRFE_DETAIL_WHERE) const
+      requires(rank == 3) {
+#ifdef CTRFE_BOUNDS_CHECK
+    check(0, i, where);
+    check(1, j, where);
+    check(2, k, where);
+#endif
     return data_[i * strides_[0] + j * strides_[1] + k * strides_[2]];
   }
 
@@ -98,12 +141,25 @@ class View {
   std::size_t stride(int r) const { return r < 3 ? strides_[static_cast<std::size_t>(r)] : 0; }
   std::size_t size() const { return data_ ? extents_[0] * extents_[1] * extents_[2] : 0; }
   value_type* data() const { return data_; }
-  const std::string& label() const { return label_; }
+  const std::string& label() const {
+    static const std::string none;
+    return label_ ? *label_ : none;
+  }
   long use_count() const { return owner_.use_count(); }
   bool is_allocated() const { return data_ != nullptr; }
-  const std::shared_ptr<non_const_value_type[]>& owner() const { return owner_; }
+  /// True when the values are checked device memory: host code reaches them only through a
+  /// dispatch or deep_copy.
+  bool is_checked_device_memory() const { return checked_; }
 
  private:
+  template <class, class, class>
+  friend class View;
+  template <class V>
+  friend typename V::HostMirror create_mirror_view(const V& v);
+  template <class V>
+  friend typename V::DeviceMirror create_device_mirror_view(const V& h);
+
+  std::size_t bytes() const { return extents_[0] * extents_[1] * extents_[2] * sizeof(value_type); }
   void set_strides() {
     if constexpr (std::is_same_v<Layout, LayoutRight>) {
       strides_ = {extents_[1] * extents_[2], extents_[2], 1};
@@ -111,44 +167,104 @@ class View {
       strides_ = {1, extents_[0], extents_[0] * extents_[1]};
     }
   }
-  void check([[maybe_unused]] int dim, [[maybe_unused]] std::size_t index) const {
 #ifdef CTRFE_BOUNDS_CHECK
-    if (index >= extents_[static_cast<std::size_t>(dim)])
-      detail::throw_out_of_bounds(label_, dim, index, extents_[static_cast<std::size_t>(dim)]);
+  void check(int dim, std::size_t index, const std::source_location& where) const {
+    const std::size_t n = extents_[static_cast<std::size_t>(dim)];
+    if (index >= n) detail::out_of_bounds(label().c_str(), dim, index, n, where);
+  }
 #endif
+  /// A View of another space over this one's memory (a mirror of host-accessible data).
+  template <class OtherSpace>
+  View<DataType, Layout, OtherSpace> alias_in() const {
+    View<DataType, Layout, OtherSpace> v;
+    v.label_ = label_;
+    v.owner_ = owner_;
+    v.data_ = data_;
+    v.checked_ = checked_;
+    v.extents_ = extents_;
+    v.strides_ = strides_;
+    return v;
   }
 
-  std::string label_;
-  std::shared_ptr<non_const_value_type[]> owner_;
+  // The label is shared, not copied, so that copying a View into a kernel allocates nothing.
+  std::shared_ptr<const std::string> label_;
+  std::shared_ptr<void> owner_;
   value_type* data_ = nullptr;
+  bool checked_ = false;
   std::array<std::size_t, 3> extents_{0, 1, 1};
   std::array<std::size_t, 3> strides_{0, 0, 0};
 };
 
-/// Element-wise copy between Views of the same extents (any layouts).
-template <class D1, class L1, class D2, class L2>
-void deep_copy(const View<D1, L1>& dst, const View<D2, L2>& src) {
-  static_assert(View<D1, L1>::rank == View<D2, L2>::rank, "deep_copy: ranks differ");
+template <class V>
+struct is_view : std::false_type {};
+template <class D, class L, class M>
+struct is_view<View<D, L, M>> : std::true_type {};
+template <class V>
+inline constexpr bool is_view_v = is_view<std::remove_cvref_t<V>>::value;
+
+/// A HostSpace View with the extents and layout of v: v's own memory when the host can touch it
+/// (host memory), else a new allocation, to be filled by deep_copy(mirror, v).
+template <class V>
+typename V::HostMirror create_mirror_view(const V& v) {
+  static_assert(is_view_v<V>);
+  if (!v.checked_) return v.template alias_in<HostSpace>();
+  return typename V::non_const_type::HostMirror(v.label() + "_mirror", v.extent(0),
+                                                V::rank > 1 ? v.extent(1) : 0,
+                                                V::rank > 2 ? v.extent(2) : 0);
+}
+
+/// A DeviceSpace View with the extents and layout of h: h's own memory while device memory is
+/// host memory (the checked device off), else a new device allocation, to be filled by
+/// deep_copy(device, h).
+template <class V>
+typename V::DeviceMirror create_device_mirror_view(const V& h) {
+  static_assert(is_view_v<V>);
+  if (!checked_device() || h.checked_) return h.template alias_in<DeviceSpace>();
+  return typename V::non_const_type::DeviceMirror(
+      h.label(), h.extent(0), V::rank > 1 ? h.extent(1) : 0, V::rank > 2 ? h.extent(2) : 0);
+}
+
+namespace detail {
+template <class D1, class L1, class M1, class D2, class L2, class M2>
+void copy_values(const View<D1, L1, M1>& dst, const View<D2, L2, M2>& src) {
+  static_assert(View<D1, L1, M1>::rank == View<D2, L2, M2>::rank, "deep_copy: ranks differ");
+  static_assert(std::is_same_v<typename View<D1, L1, M1>::non_const_value_type,
+                               typename View<D2, L2, M2>::non_const_value_type>,
+                "deep_copy: value types differ");
   for (int r = 0; r < 3; ++r)
     if (dst.extent(r) != src.extent(r))
       throw std::invalid_argument("deep_copy: extents of '" + dst.label() + "' and '" +
                                   src.label() + "' differ");
+  if (dst.data() == src.data()) return;  // a mirror of host-accessible data: nothing to move
+  DeviceAccess access;                   // checked device memory opens for the copy only
   if constexpr (std::is_same_v<L1, L2>) {
-    std::copy(src.data(), src.data() + src.size(), dst.data());
+    if (src.size() > 0)
+      std::memcpy(static_cast<void*>(dst.data()), src.data(),
+                  src.size() * sizeof(typename View<D2, L2, M2>::value_type));
   } else {
     for (std::size_t i = 0; i < dst.extent(0); ++i)
       for (std::size_t j = 0; j < dst.extent(1); ++j)
         for (std::size_t k = 0; k < dst.extent(2); ++k) {
-          if constexpr (View<D1, L1>::rank == 1) dst(i) = src(i);
-          if constexpr (View<D1, L1>::rank == 2) dst(i, j) = src(i, j);
-          if constexpr (View<D1, L1>::rank == 3) dst(i, j, k) = src(i, j, k);
+          if constexpr (View<D1, L1, M1>::rank == 1) dst(i) = src(i);
+          if constexpr (View<D1, L1, M1>::rank == 2) dst(i, j) = src(i, j);
+          if constexpr (View<D1, L1, M1>::rank == 3) dst(i, j, k) = src(i, j, k);
         }
   }
 }
+}  // namespace detail
 
-/// Fills every value of dst.
-template <class D, class L>
-void deep_copy(const View<D, L>& dst, const typename View<D, L>::non_const_value_type& value) {
+/// Copies src into dst: same rank, value type and extents; any layouts and memory spaces (the one
+/// way data moves between host and device).
+template <class D1, class L1, class M1, class D2, class L2, class M2>
+void deep_copy(const View<D1, L1, M1>& dst, const View<D2, L2, M2>& src) {
+  detail::copy_values(dst, src);
+}
+
+/// Fills every value of dst (in any space).
+template <class D, class L, class M>
+void deep_copy(const View<D, L, M>& dst,
+               const typename View<D, L, M>::non_const_value_type& value) {
+  detail::DeviceAccess access;
   std::fill(dst.data(), dst.data() + dst.size(), value);
 }
 

@@ -77,7 +77,7 @@ RunResult run_kinematic(const Scene& scene, const std::function<bool()>& cancell
   // Sweeps, one per thread. Exceptions cannot cross an OpenMP region: keep them, rethrow after.
   std::vector<SweepTrace> traces(dirs.size());
   std::vector<std::exception_ptr> errors(dirs.size());
-  exec::parallel_for("kinematic::sweep", dirs.size(), [&](std::size_t d) {
+  exec::host_parallel_for("kinematic::sweep", dirs.size(), [&](std::size_t d) {
     try {
       traces[d] = tracer.sweep(dirs[d].from, dirs[d].to, step, bvp.rigid_guess(dirs[d].from));
     } catch (...) {
@@ -100,7 +100,7 @@ RunResult run_kinematic(const Scene& scene, const std::function<bool()>& cancell
   std::vector<std::pair<std::size_t, std::size_t>> index;
   for (std::size_t d = 0; d < dirs.size(); ++d)
     for (std::size_t i = 0; i < traces[d].states.size(); ++i) index.emplace_back(d, i);
-  exec::parallel_for("kinematic::tip_pose", index.size(), [&](std::size_t k) {
+  exec::host_parallel_for("kinematic::tip_pose", index.size(), [&](std::size_t k) {
     const auto [d, i] = index[k];
     const TipPose pose = tip_pose(set, traces[d].states[i].x);
     result.sweeps[d].tip_position[i] = {pose.position.x(), pose.position.y(), pose.position.z()};

@@ -284,9 +284,12 @@ SolveResult Minres<S>::solve(const LinearOperator& a, const LinearOperator& m, c
     {
       const Vector w = w_, w1 = w1_, w2 = w2_, v = v_;
       const double inv_gamma = 1.0 / gamma;
-      exec::parallel_for("minres::w", exec::RangePolicy<S>(0, w.size()), [=](std::size_t i) {
-        w(i) = (v(i) - eps_k * w1(i) - delta * w2(i)) * inv_gamma;
-      });
+      const double e_k = eps_k, d = delta;
+      exec::parallel_for(
+          "minres::w", exec::RangePolicy<S>(0, w.size()),
+          CTRFE_LAMBDA(w, w1, w2, v, e_k, d, inv_gamma)(std::size_t i) {
+            w(i) = (v(i) - e_k * w1(i) - d * w2(i)) * inv_gamma;
+          });
     }
     blas::axpy<S>(phi, w_, x);  // x_k = x_{k-1} + phi_k w_k
 

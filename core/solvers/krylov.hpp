@@ -58,7 +58,7 @@ double dot(const Vector& x, const Vector& y) {
   double s = 0.0;
   exec::parallel_reduce(
       "krylov::dot", exec::RangePolicy<ExecSpace>(0, x.size()),
-      [=](std::size_t i, double& acc) { acc += x(i) * y(i); }, s);
+      CTRFE_LAMBDA(x, y)(std::size_t i, double& acc) { acc += x(i) * y(i); }, s);
   return s;
 }
 
@@ -69,51 +69,57 @@ double norm2(const Vector& x) {
   double s = 0.0;
   exec::parallel_reduce(
       "krylov::norm2", exec::RangePolicy<ExecSpace>(0, x.size()),
-      [=](std::size_t i, double& acc) { acc += x(i) * x(i); }, s);
+      CTRFE_LAMBDA(x)(std::size_t i, double& acc) { acc += x(i) * x(i); }, s);
   return std::sqrt(s);
 }
 
 /// y = y + a x (2n reads, n writes).
 template <class ExecSpace = exec::DefaultExecutionSpace>
 void axpy(double a, const Vector& x, const Vector& y) {
-  exec::parallel_for("krylov::axpy", exec::RangePolicy<ExecSpace>(0, x.size()),
-                     [=](std::size_t i) { y(i) += a * x(i); });
+  exec::parallel_for(
+      "krylov::axpy", exec::RangePolicy<ExecSpace>(0, x.size()),
+      CTRFE_LAMBDA(a, x, y)(std::size_t i) { y(i) += a * x(i); });
 }
 
 /// y = a x + b y (2n reads, n writes).
 template <class ExecSpace = exec::DefaultExecutionSpace>
 void axpby(double a, const Vector& x, double b, const Vector& y) {
-  exec::parallel_for("krylov::axpby", exec::RangePolicy<ExecSpace>(0, x.size()),
-                     [=](std::size_t i) { y(i) = a * x(i) + b * y(i); });
+  exec::parallel_for(
+      "krylov::axpby", exec::RangePolicy<ExecSpace>(0, x.size()),
+      CTRFE_LAMBDA(a, x, b, y)(std::size_t i) { y(i) = a * x(i) + b * y(i); });
 }
 
 /// y = x (n reads, n writes).
 template <class ExecSpace = exec::DefaultExecutionSpace>
 void copy(const Vector& x, const Vector& y) {
-  exec::parallel_for("krylov::copy", exec::RangePolicy<ExecSpace>(0, x.size()),
-                     [=](std::size_t i) { y(i) = x(i); });
+  exec::parallel_for(
+      "krylov::copy", exec::RangePolicy<ExecSpace>(0, x.size()),
+      CTRFE_LAMBDA(x, y)(std::size_t i) { y(i) = x(i); });
 }
 
 /// y = a x (n reads, n writes; y may be x).
 template <class ExecSpace = exec::DefaultExecutionSpace>
 void scale(double a, const Vector& x, const Vector& y) {
-  exec::parallel_for("krylov::scale", exec::RangePolicy<ExecSpace>(0, x.size()),
-                     [=](std::size_t i) { y(i) = a * x(i); });
+  exec::parallel_for(
+      "krylov::scale", exec::RangePolicy<ExecSpace>(0, x.size()),
+      CTRFE_LAMBDA(a, x, y)(std::size_t i) { y(i) = a * x(i); });
 }
 
 /// x = a everywhere (n writes).
 template <class ExecSpace = exec::DefaultExecutionSpace>
 void fill(double a, const Vector& x) {
-  exec::parallel_for("krylov::fill", exec::RangePolicy<ExecSpace>(0, x.size()),
-                     [=](std::size_t i) { x(i) = a; });
+  exec::parallel_for(
+      "krylov::fill", exec::RangePolicy<ExecSpace>(0, x.size()),
+      CTRFE_LAMBDA(a, x)(std::size_t i) { x(i) = a; });
 }
 
 /// r = b - A x: one operator application, then n + n reads and n writes.
 template <class ExecSpace = exec::DefaultExecutionSpace>
 void residual(const LinearOperator& a, const Vector& b, const Vector& x, const Vector& r) {
   a.apply(x, r);  // r = A x
-  exec::parallel_for("krylov::resid", exec::RangePolicy<ExecSpace>(0, b.size()),
-                     [=](std::size_t i) { r(i) = b(i) - r(i); });
+  exec::parallel_for(
+      "krylov::resid", exec::RangePolicy<ExecSpace>(0, b.size()),
+      CTRFE_LAMBDA(b, r)(std::size_t i) { r(i) = b(i) - r(i); });
 }
 
 }  // namespace blas

@@ -23,6 +23,7 @@
 #include "core/exec/execution_space.hpp"
 #include "core/exec/parallel.hpp"
 #include "core/exec/view.hpp"
+#include "core/solvers/csr_view.hpp"
 
 namespace ctrfe::solvers {
 
@@ -71,8 +72,9 @@ class IdentityOperator final : public LinearOperator {
   std::size_t size() const override { return n_; }
   void apply(const Vector& x, const Vector& y) const override {
     check_conformant(*this, x, y, "IdentityOperator::apply");
-    exec::parallel_for("identity::apply", exec::RangePolicy<ExecSpace>(0, n_),
-                       [=](std::size_t i) { y(i) = x(i); });
+    exec::parallel_for(
+        "identity::apply", exec::RangePolicy<ExecSpace>(0, n_),
+        CTRFE_LAMBDA(x, y)(std::size_t i) { y(i) = x(i); });
   }
 
  private:
@@ -87,23 +89,32 @@ class DenseOperator final : public LinearOperator {
   /// @param[in] a  a square matrix; copied
   explicit DenseOperator(Eigen::MatrixXd a) : a_(std::move(a)) {
     if (a_.rows() != a_.cols()) throw std::invalid_argument("DenseOperator: matrix is not square");
+    const auto n = static_cast<std::size_t>(a_.rows());
+    device_ = exec::View<double**>("dense::matrix", n, n);
+    const auto host = exec::create_mirror_view(device_);
+    for (std::size_t i = 0; i < n; ++i)
+      for (std::size_t j = 0; j < n; ++j)
+        host(i, j) = a_(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j));
+    exec::deep_copy(device_, host);
   }
   std::size_t size() const override { return static_cast<std::size_t>(a_.rows()); }
   void apply(const Vector& x, const Vector& y) const override {
     check_conformant(*this, x, y, "DenseOperator::apply");
-    const Eigen::MatrixXd& a = a_;
+    const exec::View<double**> a = device_;
     const std::size_t n = size();
-    exec::parallel_for("dense::apply", exec::RangePolicy<ExecSpace>(0, n), [&](std::size_t i) {
-      double s = 0.0;
-      const auto row = static_cast<Eigen::Index>(i);
-      for (std::size_t j = 0; j < n; ++j) s += a(row, static_cast<Eigen::Index>(j)) * x(j);
-      y(i) = s;
-    });
+    exec::parallel_for(
+        "dense::apply", exec::RangePolicy<ExecSpace>(0, n),
+        CTRFE_LAMBDA(a, n, x, y)(std::size_t i) {
+          double s = 0.0;
+          for (std::size_t j = 0; j < n; ++j) s += a(i, j) * x(j);
+          y(i) = s;
+        });
   }
   const Eigen::MatrixXd& matrix() const { return a_; }
 
  private:
-  Eigen::MatrixXd a_;
+  Eigen::MatrixXd a_;            // host copy (matrix())
+  exec::View<double**> device_;  // what apply reads
 };
 
 /// A compressed-sparse-row matrix as an operator: the assembled reference beside a matrix-free
@@ -121,26 +132,30 @@ class CsrOperator final : public LinearOperator {
   explicit CsrOperator(Matrix a) : a_(std::move(a)) {
     if (a_.rows() != a_.cols()) throw std::invalid_argument("CsrOperator: matrix is not square");
     a_.makeCompressed();
+    device_ = to_device(a_, "csr::matrix");
   }
   std::size_t size() const override { return static_cast<std::size_t>(a_.rows()); }
   void apply(const Vector& x, const Vector& y) const override {
     check_conformant(*this, x, y, "CsrOperator::apply");
-    const int* row_ptr = a_.outerIndexPtr();
-    const int* col = a_.innerIndexPtr();
-    const double* val = a_.valuePtr();
-    exec::parallel_for("csr::apply", exec::RangePolicy<ExecSpace>(0, size()), [=](std::size_t i) {
-      double s = 0.0;
-      for (int k = row_ptr[i]; k < row_ptr[i + 1]; ++k)
-        s += val[k] * x(static_cast<std::size_t>(col[k]));
-      y(i) = s;
-    });
+    const exec::View<int*> row_ptr = device_.row_ptr, col = device_.col;
+    const exec::View<double*> val = device_.val;
+    exec::parallel_for(
+        "csr::apply", exec::RangePolicy<ExecSpace>(0, size()),
+        CTRFE_LAMBDA(row_ptr, col, val, x, y)(std::size_t i) {
+          double s = 0.0;
+          for (auto k = std::size_t(row_ptr(i)); k < std::size_t(row_ptr(i + 1)); ++k)
+            s += val(k) * x(std::size_t(col(k)));
+          y(i) = s;
+        });
   }
 
   /// The diagonal a_ii (zero where the row stores none): the input of Jacobi.
   Vector diagonal() const {
     Vector d("csr::diagonal", size());
+    const auto host = exec::create_mirror_view(d);
     for (std::size_t i = 0; i < size(); ++i)
-      d(i) = a_.coeff(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(i));
+      host(i) = a_.coeff(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(i));
+    exec::deep_copy(d, host);
     return d;
   }
 
@@ -151,19 +166,22 @@ class CsrOperator final : public LinearOperator {
       throw std::invalid_argument("CsrOperator::block_diagonal: block size " + std::to_string(b) +
                                   " does not divide n = " + std::to_string(size()));
     exec::View<double***> blocks("csr::block_diagonal", size() / b, b, b);
+    const auto host = exec::create_mirror_view(blocks);
     for (Eigen::Index r = 0; r < a_.outerSize(); ++r)
       for (Matrix::InnerIterator it(a_, r); it; ++it) {
         const auto i = static_cast<std::size_t>(it.row());
         const auto j = static_cast<std::size_t>(it.col());
-        if (i / b == j / b) blocks(i / b, i % b, j % b) += it.value();
+        if (i / b == j / b) host(i / b, i % b, j % b) += it.value();
       }
+    exec::deep_copy(blocks, host);
     return blocks;
   }
 
   const Matrix& matrix() const { return a_; }
 
  private:
-  Matrix a_;
+  Matrix a_;        // host copy (matrix(), diagonal(), block_diagonal())
+  CsrView device_;  // what apply reads
 };
 
 }  // namespace ctrfe::solvers

@@ -80,14 +80,16 @@ void Jacobi<S>::update(const Vector& diagonal) {
   std::size_t bad = n;
   exec::parallel_reduce(
       "jacobi::check", exec::RangePolicy<S>(0, n),
-      [=](std::size_t i, std::size_t& lowest) {
+      CTRFE_LAMBDA(diagonal, positive)(std::size_t i, std::size_t & lowest) {
         const double d = diagonal(i);
         const bool ok = std::isfinite(d) && (positive ? d > 0.0 : d != 0.0);
         if (!ok && i < lowest) lowest = i;
       },
       exec::Min<std::size_t>(bad));
   if (bad < n) {
-    const double d = diagonal(bad);
+    const auto host_diagonal = exec::create_mirror_view(diagonal);
+    exec::deep_copy(host_diagonal, diagonal);
+    const double d = host_diagonal(bad);
     const std::string what = !std::isfinite(d) ? "is not finite"
                              : d == 0.0        ? "is zero"
                                                : "is negative (Jacobi for Cg/Minres needs a "
@@ -97,16 +99,18 @@ void Jacobi<S>::update(const Vector& diagonal) {
         bad);
   }
   const Vector inv = inv_diag_;
-  exec::parallel_for("jacobi::invert", exec::RangePolicy<S>(0, n),
-                     [=](std::size_t i) { inv(i) = 1.0 / diagonal(i); });
+  exec::parallel_for(
+      "jacobi::invert", exec::RangePolicy<S>(0, n),
+      CTRFE_LAMBDA(inv, diagonal)(std::size_t i) { inv(i) = 1.0 / diagonal(i); });
 }
 
 template <class S>
 void Jacobi<S>::apply(const Vector& r, const Vector& z) const {
   check_conformant(*this, r, z, "Jacobi::apply");
   const Vector inv = inv_diag_;
-  exec::parallel_for("jacobi::apply", exec::RangePolicy<S>(0, size()),
-                     [=](std::size_t i) { z(i) = inv(i) * r(i); });  // z_i = r_i / a_ii
+  exec::parallel_for(
+      "jacobi::apply", exec::RangePolicy<S>(0, size()),
+      CTRFE_LAMBDA(inv, r, z)(std::size_t i) { z(i) = inv(i) * r(i); });  // z_i = r_i / a_ii
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -147,59 +151,65 @@ void BlockJacobi<S>::update(const exec::View<double***>& blocks) {
   dispatch_block_size(b, [&](auto block_size) {
     constexpr int B = decltype(block_size)::value;
     using Mat = Eigen::Matrix<double, B, B>;
-    exec::parallel_for("block_jacobi::invert", exec::RangePolicy<S>(0, nb), [=](std::size_t k) {
-      Mat a;
-      double a_max = 0.0;
-      bool finite = true;
-      for (int i = 0; i < B; ++i)
-        for (int j = 0; j < B; ++j) {
-          a(i, j) = blocks(k, static_cast<std::size_t>(i), static_cast<std::size_t>(j));
-          finite = finite && std::isfinite(a(i, j));
-          a_max = std::max(a_max, std::abs(a(i, j)));
-        }
-      int st = kOk;
-      double rc = 0.0;
-      Mat inv;
-      if (!finite) {
-        st = kNonFinite;
-      } else if (p.factorization == BlockFactorization::cholesky) {
-        // B = L L^T; B^{-1} = L^{-T} L^{-1}
-        for (int i = 0; i < B && st == kOk; ++i)
-          for (int j = 0; j < i; ++j)
-            if (std::abs(a(i, j) - a(j, i)) > p.symmetry_tolerance * a_max) st = kUnsymmetric;
-        if (st == kOk) {
-          const Eigen::LLT<Mat> llt(a);
-          if (llt.info() != Eigen::Success) {
-            st = kNotSpd;
+    exec::parallel_for(
+        "block_jacobi::invert", exec::RangePolicy<S>(0, nb),
+        CTRFE_LAMBDA(blocks, p, out, status, rcond)(std::size_t k) {
+          Mat a;
+          double a_max = 0.0;
+          bool finite = true;
+          for (int i = 0; i < B; ++i)
+            for (int j = 0; j < B; ++j) {
+              a(i, j) = blocks(k, static_cast<std::size_t>(i), static_cast<std::size_t>(j));
+              finite = finite && std::isfinite(a(i, j));
+              a_max = std::max(a_max, std::abs(a(i, j)));
+            }
+          int st = kOk;
+          double rc = 0.0;
+          Mat inv;
+          if (!finite) {
+            st = kNonFinite;
+          } else if (p.factorization == BlockFactorization::cholesky) {
+            // B = L L^T; B^{-1} = L^{-T} L^{-1}
+            for (int i = 0; i < B && st == kOk; ++i)
+              for (int j = 0; j < i; ++j)
+                if (std::abs(a(i, j) - a(j, i)) > p.symmetry_tolerance * a_max) st = kUnsymmetric;
+            if (st == kOk) {
+              const Eigen::LLT<Mat> llt(a);
+              if (llt.info() != Eigen::Success) {
+                st = kNotSpd;
+              } else {
+                inv = llt.solve(Mat::Identity());
+              }
+            }
           } else {
-            inv = llt.solve(Mat::Identity());
+            // P B = L U; B^{-1} = U^{-1} L^{-1} P
+            const Eigen::PartialPivLU<Mat> lu(a);
+            inv = lu.inverse();
           }
-        }
-      } else {
-        // P B = L U; B^{-1} = U^{-1} L^{-1} P
-        const Eigen::PartialPivLU<Mat> lu(a);
-        inv = lu.inverse();
-      }
-      // rcond = 1 / (||B||_1 ||B^{-1}||_1), exact (not an estimate) at this size; NaN or 0 when
-      // the inverse is not finite.
-      if (st == kOk)
-        rc = 1.0 /
-             (a.cwiseAbs().colwise().sum().maxCoeff() * inv.cwiseAbs().colwise().sum().maxCoeff());
-      if (st == kOk && !(rc >= p.min_rcond && inv.allFinite())) st = kSingular;
-      status(k) = st;
-      rcond(k) = rc;
-      if (st == kOk)
-        for (int i = 0; i < B; ++i)
-          for (int j = 0; j < B; ++j)
-            out(k, static_cast<std::size_t>(i), static_cast<std::size_t>(j)) = inv(i, j);
-    });
+          // rcond = 1 / (||B||_1 ||B^{-1}||_1), exact (not an estimate) at this size; NaN or 0 when
+          // the inverse is not finite.
+          if (st == kOk)
+            rc = 1.0 / (a.cwiseAbs().colwise().sum().maxCoeff() *
+                        inv.cwiseAbs().colwise().sum().maxCoeff());
+          if (st == kOk && !(rc >= p.min_rcond && inv.allFinite())) st = kSingular;
+          status(k) = st;
+          rcond(k) = rc;
+          if (st == kOk)
+            for (int i = 0; i < B; ++i)
+              for (int j = 0; j < B; ++j)
+                out(k, static_cast<std::size_t>(i), static_cast<std::size_t>(j)) = inv(i, j);
+        });
   });
 
+  const auto host_status = exec::create_mirror_view(status);
+  const auto host_rcond = exec::create_mirror_view(rcond);
+  exec::deep_copy(host_status, status);
+  exec::deep_copy(host_rcond, rcond);
   for (std::size_t k = 0; k < nb; ++k) {
-    if (status(k) == kOk) continue;
+    if (host_status(k) == kOk) continue;
     const std::string where = "BlockJacobi: block " + std::to_string(k) + " (rows " +
                               std::to_string(k * b) + " .. " + std::to_string(k * b + b - 1) + ") ";
-    switch (status(k)) {
+    switch (host_status(k)) {
       case kNonFinite:
         throw PreconditionerError(where + "has a NaN or Inf entry", k);
       case kUnsymmetric:
@@ -214,7 +224,8 @@ void BlockJacobi<S>::update(const exec::View<double***>& blocks) {
                                   k);
       default:
         throw PreconditionerError(where + "is singular to working precision (rcond " +
-                                      scientific(rcond(k)) + " < " + scientific(p.min_rcond) + ")",
+                                      scientific(host_rcond(k)) + " < " + scientific(p.min_rcond) +
+                                      ")",
                                   k);
     }
   }
@@ -227,16 +238,17 @@ void BlockJacobi<S>::apply(const Vector& r, const Vector& z) const {
   const exec::View<double***> inv = inv_;
   dispatch_block_size(block_size(), [&](auto block_size) {
     constexpr std::size_t B = decltype(block_size)::value;
-    exec::parallel_for("block_jacobi::apply", exec::RangePolicy<S>(0, num_blocks()),
-                       [=](std::size_t k) {
-                         const std::size_t o = k * B;
-                         // z_k = B_k^{-1} r_k
-                         for (std::size_t i = 0; i < B; ++i) {
-                           double s = 0.0;
-                           for (std::size_t j = 0; j < B; ++j) s += inv(k, i, j) * r(o + j);
-                           z(o + i) = s;
-                         }
-                       });
+    exec::parallel_for(
+        "block_jacobi::apply", exec::RangePolicy<S>(0, num_blocks()),
+        CTRFE_LAMBDA(inv, r, z)(std::size_t k) {
+          const std::size_t o = k * B;
+          // z_k = B_k^{-1} r_k
+          for (std::size_t i = 0; i < B; ++i) {
+            double s = 0.0;
+            for (std::size_t j = 0; j < B; ++j) s += inv(k, i, j) * r(o + j);
+            z(o + i) = s;
+          }
+        });
   });
 }
 

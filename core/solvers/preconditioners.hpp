@@ -98,6 +98,7 @@ enum class BlockFactorization {
 
 /// Parameters of BlockJacobi's set-up.
 struct BlockJacobiParameters {
+  static constexpr bool kernel_value = true;  // plain values: a kernel may capture it
   BlockFactorization factorization = BlockFactorization::cholesky;
   /// A block whose reciprocal 1-norm condition number 1 / (||B||_1 ||B^{-1}||_1) falls below this
   /// is reported as singular: its inverse would have lost all but -log10(rcond * 1e16) digits.

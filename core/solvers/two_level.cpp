@@ -19,12 +19,6 @@ namespace {
 
 enum BlockStatus : int { kOk = 0, kNonFinite, kUnsymmetric, kNotSpd, kSingular };
 
-using MapMatrix = Eigen::Map<Eigen::MatrixXd>;
-using ConstMapMatrix = Eigen::Map<const Eigen::MatrixXd>;
-using MapVector = Eigen::Map<Eigen::VectorXd>;
-
-Eigen::Index idx(std::size_t i) { return static_cast<Eigen::Index>(i); }
-
 }  // namespace
 
 std::size_t packed_block_size(const std::vector<std::size_t>& offsets) {
@@ -75,6 +69,22 @@ void packed_cholesky_solve(const T* l, std::size_t n, double* z) {
   }
 }
 
+/// Where each block's packed lower triangle starts, for the blocks between `offsets`.
+std::vector<std::size_t> packed_offsets(const std::vector<std::size_t>& offsets) {
+  std::vector<std::size_t> out(offsets.size(), 0);
+  for (std::size_t k = 0; k + 1 < offsets.size(); ++k)
+    out[k + 1] = out[k] + packed_row(offsets[k + 1] - offsets[k]);
+  return out;
+}
+
+exec::View<std::size_t*> upload_offsets(const std::vector<std::size_t>& host, const char* label) {
+  exec::View<std::size_t*> v(label, host.size());
+  const auto mirror = exec::create_mirror_view(v);
+  std::copy(host.begin(), host.end(), mirror.data());
+  exec::deep_copy(v, mirror);
+  return v;
+}
+
 }  // namespace
 
 template <class S>
@@ -97,6 +107,16 @@ VariableBlockJacobi<S>::VariableBlockJacobi(std::vector<std::size_t> offsets,
         stored_offsets_[k] + (storage_ == BlockStorage::inverse ? nk * nk : packed_row(nk));
   }
   const std::size_t total = stored_offsets_.back();
+  off_ = upload_offsets(offsets_, "variable_block_jacobi::offsets");
+  value_off_ = upload_offsets(value_offsets_, "variable_block_jacobi::value_offsets");
+  stored_off_ = upload_offsets(stored_offsets_, "variable_block_jacobi::stored_offsets");
+  std::size_t packed = 0;
+  for (std::size_t k = 0; k + 1 < offsets_.size(); ++k)
+    packed += packed_row(offsets_[k + 1] - offsets_[k]);
+  // The factor in double, where the set-up kernel computes it (each block its own stretch).
+  factor_work_ = exec::View<double*>("variable_block_jacobi::work", packed);
+  packed_off_ = upload_offsets(packed_offsets(offsets_), "variable_block_jacobi::packed_offsets");
+  status_ = exec::View<int*>("variable_block_jacobi::status", num_blocks());
   if (storage_ == BlockStorage::factor_single) {
     single_ = exec::View<float*>("variable_block_jacobi::factor", total);
     single_staged_ = exec::View<float*>("variable_block_jacobi::staged", total);
@@ -104,7 +124,6 @@ VariableBlockJacobi<S>::VariableBlockJacobi(std::vector<std::size_t> offsets,
     double_ = exec::View<double*>("variable_block_jacobi::stored", total);
     double_staged_ = exec::View<double*>("variable_block_jacobi::staged", total);
   }
-  status_.assign(num_blocks(), kOk);
   update(values);
 }
 
@@ -116,62 +135,91 @@ void VariableBlockJacobi<S>::update(const exec::View<double*>& values) {
                                 std::to_string(value_offsets_.back()));
   const exec::View<double*> out_d = double_staged_;
   const exec::View<float*> out_f = single_staged_;
-  const std::size_t* off = offsets_.data();
-  const std::size_t* voff = value_offsets_.data();
-  const std::size_t* soff = stored_offsets_.data();
-  int* status = status_.data();
+  const exec::View<double*> work = factor_work_;
+  const exec::View<std::size_t*> off = off_, voff = value_off_, soff = stored_off_,
+                                 poff = packed_off_;
+  const exec::View<int*> status = status_;
   const double sym_tol = parameters_.symmetry_tolerance, min_rcond = parameters_.min_rcond;
   const BlockStorage storage = storage_;
-  exec::parallel_for("vbj::factor", exec::RangePolicy<S>(0, num_blocks()), [=](std::size_t k) {
-    const std::size_t n = off[k + 1] - off[k];
-    const auto nk = idx(n);
-    const ConstMapMatrix a(values.data() + voff[k], nk, nk);
-    if (!a.allFinite()) {
-      status[k] = kNonFinite;
-      return;
-    }
-    const double a_max = a.cwiseAbs().maxCoeff();
-    if ((a - a.transpose()).cwiseAbs().maxCoeff() > sym_tol * a_max) {
-      status[k] = kUnsymmetric;
-      return;
-    }
-    const Eigen::LLT<Eigen::MatrixXd> llt(a);
-    if (llt.info() != Eigen::Success) {
-      status[k] = kNotSpd;
-      return;
-    }
-    // (min L_ii / max L_ii)^2 bounds 1 / cond(B) from above: a cheap singularity screen.
-    const Eigen::MatrixXd& l = llt.matrixLLT();  // lower triangle: L
-    const Eigen::VectorXd d = l.diagonal().cwiseAbs();
-    const double ratio = d.minCoeff() / d.maxCoeff();
-    if (!(ratio * ratio >= min_rcond)) {
-      status[k] = kSingular;
-      return;
-    }
-    if (storage == BlockStorage::inverse) {
-      MapMatrix inv(out_d.data() + soff[k], nk, nk);
-      inv.setIdentity();
-      llt.solveInPlace(inv);
-      status[k] = inv.allFinite() ? kOk : kSingular;
-      return;
-    }
-    for (std::size_t i = 0; i < n; ++i)
-      for (std::size_t j = 0; j <= i; ++j) {
-        const double v = l(idx(i), idx(j));
-        if (storage == BlockStorage::factor_single) {
-          out_f(soff[k] + packed_row(i) + j) = static_cast<float>(v);
-        } else {
-          out_d(soff[k] + packed_row(i) + j) = v;
+  exec::parallel_for(
+      "vbj::factor", exec::RangePolicy<S>(0, num_blocks()),
+      CTRFE_LAMBDA(values, out_d, out_f, work, off, voff, soff, poff, status, sym_tol, min_rcond,
+                   storage)(std::size_t k) {
+        const std::size_t n = off(k + 1) - off(k);
+        const double* a = values.data() + voff(k);  // n x n, symmetric if all is well
+        double a_max = 0.0;
+        bool finite = true;
+        for (std::size_t q = 0; q < n * n; ++q) {
+          finite = finite && std::isfinite(a[q]);
+          a_max = std::max(a_max, std::abs(a[q]));
         }
-      }
-    status[k] = kOk;
-  });
+        if (!finite) {
+          status(k) = kNonFinite;
+          return;
+        }
+        for (std::size_t i = 0; i < n; ++i)
+          for (std::size_t j = 0; j < i; ++j)
+            if (std::abs(a[i * n + j] - a[j * n + i]) > sym_tol * a_max) {
+              status(k) = kUnsymmetric;
+              return;
+            }
+        // Cholesky, packed row-major lower L: L_ij = (a_ij - sum_{m<j} L_im L_jm) / L_jj.
+        double* l = work.data() + poff(k);
+        double d_min = 0.0, d_max = 0.0;
+        for (std::size_t i = 0; i < n; ++i) {
+          double* li = l + packed_row(i);
+          for (std::size_t j = 0; j <= i; ++j) {
+            const double* lj = l + packed_row(j);
+            double s = a[i * n + j];
+            for (std::size_t m = 0; m < j; ++m) s -= li[m] * lj[m];
+            if (j < i) {
+              li[j] = s / lj[j];
+            } else if (!(s > 0.0)) {
+              status(k) = kNotSpd;
+              return;
+            } else {
+              li[i] = std::sqrt(s);
+              d_min = i == 0 ? li[i] : std::min(d_min, li[i]);
+              d_max = std::max(d_max, li[i]);
+            }
+          }
+        }
+        // (min L_ii / max L_ii)^2 bounds 1 / cond(B) from above: a cheap singularity screen.
+        const double ratio = d_min / d_max;
+        if (!(ratio * ratio >= min_rcond)) {
+          status(k) = kSingular;
+          return;
+        }
+        if (storage == BlockStorage::inverse) {
+          // B^{-1} column by column: column j = L^{-T} L^{-1} e_j (row j, B^{-1} is symmetric).
+          double* inv = out_d.data() + soff(k);
+          bool ok = true;
+          for (std::size_t j = 0; j < n; ++j) {
+            double* col = inv + j * n;
+            for (std::size_t i = 0; i < n; ++i) col[i] = i == j ? 1.0 : 0.0;
+            packed_cholesky_solve(l, n, col);
+            for (std::size_t i = 0; i < n; ++i) ok = ok && std::isfinite(col[i]);
+          }
+          status(k) = ok ? kOk : kSingular;
+          return;
+        }
+        for (std::size_t q = 0; q < packed_row(n); ++q) {
+          if (storage == BlockStorage::factor_single) {
+            out_f(soff(k) + q) = static_cast<float>(l[q]);
+          } else {
+            out_d(soff(k) + q) = l[q];
+          }
+        }
+        status(k) = kOk;
+      });
+  const auto host_status = exec::create_mirror_view(status);
+  exec::deep_copy(host_status, status);
   for (std::size_t k = 0; k < num_blocks(); ++k) {
-    if (status_[k] == kOk) continue;
+    if (host_status(k) == kOk) continue;
     const std::string where = "VariableBlockJacobi: block " + std::to_string(k) + " (rows " +
                               std::to_string(offsets_[k]) + " .. " +
                               std::to_string(offsets_[k + 1] - 1) + ") ";
-    switch (status_[k]) {
+    switch (host_status(k)) {
       case kNonFinite:
         throw PreconditionerError(where + "has a NaN or Inf entry", k);
       case kUnsymmetric:
@@ -191,29 +239,34 @@ void VariableBlockJacobi<S>::apply(const Vector& r, const Vector& z) const {
   check_conformant(*this, r, z, "VariableBlockJacobi::apply");
   const exec::View<double*> stored_d = double_;
   const exec::View<float*> stored_f = single_;
-  const std::size_t* off = offsets_.data();
-  const std::size_t* soff = stored_offsets_.data();
+  const exec::View<std::size_t*> off = off_, soff = stored_off_;
   const BlockStorage storage = storage_;
-  exec::parallel_for("vbj::apply", exec::RangePolicy<S>(0, num_blocks()), [=](std::size_t k) {
-    const std::size_t n = off[k + 1] - off[k];
-    double* zk = z.data() + off[k];
-    const double* rk = r.data() + off[k];
-    switch (storage) {
-      case BlockStorage::inverse:  // z_k = B_k^{-1} r_k
-        MapVector(zk, idx(n)).noalias() =
-            ConstMapMatrix(stored_d.data() + soff[k], idx(n), idx(n)) *
-            Eigen::Map<const Eigen::VectorXd>(rk, idx(n));
-        break;
-      case BlockStorage::factor:  // z_k = L^{-T} L^{-1} r_k
-        std::copy(rk, rk + n, zk);
-        packed_cholesky_solve(stored_d.data() + soff[k], n, zk);
-        break;
-      case BlockStorage::factor_single:
-        std::copy(rk, rk + n, zk);
-        packed_cholesky_solve(stored_f.data() + soff[k], n, zk);
-        break;
-    }
-  });
+  exec::parallel_for(
+      "vbj::apply", exec::RangePolicy<S>(0, num_blocks()),
+      CTRFE_LAMBDA(stored_d, stored_f, off, soff, storage, r, z)(std::size_t k) {
+        const std::size_t n = off(k + 1) - off(k);
+        double* zk = z.data() + off(k);
+        const double* rk = r.data() + off(k);
+        switch (storage) {
+          case BlockStorage::inverse: {  // z_k = B_k^{-1} r_k
+            const double* inv = stored_d.data() + soff(k);
+            for (std::size_t i = 0; i < n; ++i) {
+              double s = 0.0;
+              for (std::size_t j = 0; j < n; ++j) s += inv[i * n + j] * rk[j];
+              zk[i] = s;
+            }
+            break;
+          }
+          case BlockStorage::factor:  // z_k = L^{-T} L^{-1} r_k
+            for (std::size_t i = 0; i < n; ++i) zk[i] = rk[i];
+            packed_cholesky_solve(stored_d.data() + soff(k), n, zk);
+            break;
+          case BlockStorage::factor_single:
+            for (std::size_t i = 0; i < n; ++i) zk[i] = rk[i];
+            packed_cholesky_solve(stored_f.data() + soff(k), n, zk);
+            break;
+        }
+      });
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -271,53 +324,83 @@ void TwoLevel<S>::update(const CsrMatrix& p, const CsrMatrix& ap) {
   // product does not matter, and M stays exactly symmetric: Q uses the one factor both ways).
   const bool refill = analyses_ > 0 && same_pattern(p, p_) && same_pattern(ap, ap_);
   if (refill) {
-    // Newton's path: the same patterns, new values. Copy, gather the transposes, recompute A_c
-    // on its pattern; no allocation, and the symbolic analysis stays.
+    // Newton's path: the same patterns, new values. Move the values, gather the transposes and
+    // recompute A_c on its pattern on the device; no allocation, the symbolic analysis stays.
     std::copy(p.valuePtr(), p.valuePtr() + p.nonZeros(), p_.valuePtr());
     std::copy(ap.valuePtr(), ap.valuePtr() + ap.nonZeros(), ap_.valuePtr());
-    auto gather = [](const CsrMatrix& from, const std::vector<int>& map, CsrMatrix& to) {
-      const double* src = from.valuePtr();
-      double* dst = to.valuePtr();
-      const int* m = map.data();
-      exec::parallel_for("two_level::transpose", exec::RangePolicy<S>(0, map.size()),
-                         [=](std::size_t q) { dst[q] = src[m[q]]; });
+    refill_values(p_dev_, p_);
+    refill_values(ap_dev_, ap_);
+    const auto gather = [](const exec::View<double*>& from, const exec::View<int*>& map,
+                           const exec::View<double*>& to) {
+      exec::parallel_for(
+          "two_level::transpose", exec::RangePolicy<S>(0, map.size()),
+          CTRFE_LAMBDA(from, map, to)(std::size_t q) { to(q) = from(std::size_t(map(q))); });
     };
-    gather(p_, pt_map_, pt_);
-    gather(ap_, apt_map_, apt_);
-    const int* t_ptr = apt_.outerIndexPtr();
-    const int* t_col = apt_.innerIndexPtr();
-    const double* t_val = apt_.valuePtr();
-    const int* p_ptr = p_.outerIndexPtr();
-    const int* p_col = p_.innerIndexPtr();
-    const double* p_val = p_.valuePtr();
-    const int* c_ptr = coarse_.outerIndexPtr();
-    const int* c_row = coarse_.innerIndexPtr();
-    double* c_val = coarse_.valuePtr();
-    exec::parallel_for("two_level::coarse", exec::RangePolicy<S>(0, std::size_t(nc)),
-                       [=](std::size_t j) {
-                         // (A_c)_{ij} = sum_k (A P)_{kj} P_{ki}, accumulated densely in i.
-                         std::vector<double> acc(std::size_t(nc), 0.0);
-                         for (int q = t_ptr[j]; q < t_ptr[j + 1]; ++q) {
-                           const int k = t_col[q];
-                           for (int r = p_ptr[k]; r < p_ptr[k + 1]; ++r)
-                             acc[std::size_t(p_col[r])] += t_val[q] * p_val[r];
-                         }
-                         for (int q = c_ptr[j]; q < c_ptr[j + 1]; ++q)
-                           c_val[q] = acc[std::size_t(c_row[q])];
-                       });
+    gather(p_dev_.val, pt_map_, pt_dev_.val);
+    gather(ap_dev_.val, apt_map_, apt_dev_.val);
+    // (A_c)_ij = sum_k (A P)_kj P_ki: row j of (A P)^T against row i of P^T, both sorted by k,
+    // merged. A_c is column-major: its column j lists the rows i.
+    const exec::View<int*> t_ptr = apt_dev_.row_ptr, t_col = apt_dev_.col;
+    const exec::View<double*> t_val = apt_dev_.val;
+    const exec::View<int*> q_ptr = pt_dev_.row_ptr, q_col = pt_dev_.col;
+    const exec::View<double*> q_val = pt_dev_.val;
+    const exec::View<int*> c_ptr = coarse_dev_.row_ptr, c_row = coarse_dev_.col;
+    const exec::View<double*> c_val = coarse_dev_.val;
+    exec::parallel_for(
+        "two_level::coarse", exec::RangePolicy<S>(0, std::size_t(nc)),
+        CTRFE_LAMBDA(t_ptr, t_col, t_val, q_ptr, q_col, q_val, c_ptr, c_row, c_val)(std::size_t j) {
+          for (auto q = std::size_t(c_ptr(j)); q < std::size_t(c_ptr(j + 1)); ++q) {
+            const auto i = std::size_t(c_row(q));
+            auto a = std::size_t(t_ptr(j)), b = std::size_t(q_ptr(i));
+            const auto a_end = std::size_t(t_ptr(j + 1)), b_end = std::size_t(q_ptr(i + 1));
+            double s = 0.0;
+            while (a < a_end && b < b_end) {
+              if (t_col(a) < q_col(b)) {
+                ++a;
+              } else if (q_col(b) < t_col(a)) {
+                ++b;
+              } else {
+                s += t_val(a++) * q_val(b++);
+              }
+            }
+            c_val(q) = s;
+          }
+        });
+    const auto host = exec::create_mirror_view(c_val);
+    exec::deep_copy(host, c_val);
+    std::copy(host.data(), host.data() + host.size(), coarse_.valuePtr());
   } else {
     p_ = p;
     ap_ = ap;
-    transpose_with_map(p_, pt_, pt_map_);
-    transpose_with_map(ap_, apt_, apt_map_);
-    rc_.resize(nc);
-    y_.resize(nc);
-    y2_.resize(nc);
+    std::vector<int> pt_map, apt_map;
+    transpose_with_map(p_, pt_, pt_map);
+    transpose_with_map(ap_, apt_, apt_map);
+    p_dev_ = to_device(p_, "two_level::p");
+    ap_dev_ = to_device(ap_, "two_level::ap");
+    pt_dev_ = to_device(pt_, "two_level::pt");
+    apt_dev_ = to_device(apt_, "two_level::apt");
+    pt_map_ = exec::View<int*>("two_level::pt_map", pt_map.size());
+    apt_map_ = exec::View<int*>("two_level::apt_map", apt_map.size());
+    detail::upload(pt_map_, pt_map.data(), pt_map.size());
+    detail::upload(apt_map_, apt_map.data(), apt_map.size());
+    rc_ = Vector("two_level::rc", std::size_t(nc));
+    y_ = Vector("two_level::y", std::size_t(nc));
+    y2_ = Vector("two_level::y2", std::size_t(nc));
+    rc_host_ = exec::create_mirror_view(rc_);
+    y_host_ = exec::create_mirror_view(y_);
+    y2_host_ = exec::create_mirror_view(y2_);
     if (r1_.size() != n) r1_ = Vector("two_level::r1", n);
     if (nc == 0) return;
     const CsrMatrix coarse_transposed = apt_ * p_;  // = A_c^T, row-major: A_c column-major
     coarse_ = coarse_transposed.transpose();
     coarse_.makeCompressed();
+    // The column-major pattern read as CSR: row_ptr = column starts, col = row indices.
+    coarse_dev_ = CsrView{exec::View<int*>("two_level::coarse", std::size_t(nc) + 1),
+                          exec::View<int*>("two_level::coarse", std::size_t(coarse_.nonZeros())),
+                          exec::View<double*>("two_level::coarse", std::size_t(coarse_.nonZeros())),
+                          std::size_t(nc), std::size_t(nc)};
+    detail::upload(coarse_dev_.row_ptr, coarse_.outerIndexPtr(), std::size_t(nc) + 1);
+    detail::upload(coarse_dev_.col, coarse_.innerIndexPtr(), std::size_t(coarse_.nonZeros()));
     llt_.analyzePattern(coarse_);
     ++analyses_;
   }
@@ -332,19 +415,27 @@ void TwoLevel<S>::update(const CsrMatrix& p, const CsrMatrix& ap) {
 }
 
 template <class S>
-void TwoLevel<S>::coarse_solve(const Vector& fine, const CsrMatrix& transposed) const {
-  // rc = T fine (T = P^T or (A P)^T, one coarse row per iteration), then y = A_c^{-1} rc.
-  const int* row_ptr = transposed.outerIndexPtr();
-  const int* col = transposed.innerIndexPtr();
-  const double* val = transposed.valuePtr();
-  double* rc = rc_.data();
-  exec::parallel_for("two_level::restrict", exec::RangePolicy<S>(0, coarse_size()),
-                     [=](std::size_t i) {
-                       double s = 0.0;
-                       for (int k = row_ptr[i]; k < row_ptr[i + 1]; ++k)
-                         s += val[k] * fine(static_cast<std::size_t>(col[k]));
-                       rc[i] = s;
-                     });
+void TwoLevel<S>::coarse_solve(const Vector& fine, const CsrView& transposed, const Vector& y,
+                               const Vector::HostMirror& y_host) const {
+  // rc = T fine (T = P^T or (A P)^T, one coarse row per iteration) on the device; y = A_c^{-1} rc
+  // on the host, where the coarse Cholesky lives (n_c values each way; none while device memory
+  // is host memory).
+  const exec::View<int*> row_ptr = transposed.row_ptr, col = transposed.col;
+  const exec::View<double*> val = transposed.val;
+  const Vector rc = rc_;
+  exec::parallel_for(
+      "two_level::restrict", exec::RangePolicy<S>(0, coarse_size()),
+      CTRFE_LAMBDA(row_ptr, col, val, fine, rc)(std::size_t i) {
+        double s = 0.0;
+        for (auto k = std::size_t(row_ptr(i)); k < std::size_t(row_ptr(i + 1)); ++k)
+          s += val(k) * fine(std::size_t(col(k)));
+        rc(i) = s;
+      });
+  exec::deep_copy(rc_host_, rc_);
+  const auto nc = static_cast<Eigen::Index>(coarse_size());
+  Eigen::Map<Eigen::VectorXd>(y_host.data(), nc) =
+      llt_.solve(Eigen::Map<const Eigen::VectorXd>(rc_host_.data(), nc));
+  exec::deep_copy(y, y_host);
 }
 
 template <class S>
@@ -355,46 +446,49 @@ void TwoLevel<S>::apply(const Vector& r, const Vector& z) const {
     smoother_.apply(r, z);
     return;
   }
-  const int* p_ptr = p_.outerIndexPtr();
-  const int* p_col = p_.innerIndexPtr();
-  const double* p_val = p_.valuePtr();
+  const exec::View<int*> p_ptr = p_dev_.row_ptr, p_col = p_dev_.col;
+  const exec::View<double*> p_val = p_dev_.val;
+  const Vector y = y_, y2 = y2_;
   if (form_ == TwoLevelForm::additive) {
-    coarse_solve(r, pt_);
-    y_ = llt_.solve(rc_);  // y = A_c^{-1} P^T r
+    coarse_solve(r, pt_dev_, y, y_host_);  // y = A_c^{-1} P^T r
     smoother_.apply(r, z);
-    const double* y = y_.data();
-    exec::parallel_for("two_level::prolong", exec::RangePolicy<S>(0, n), [=](std::size_t i) {
-      double s = 0.0;
-      for (int k = p_ptr[i]; k < p_ptr[i + 1]; ++k) s += p_val[k] * y[p_col[k]];
-      z(i) += s;  // z = S r + P y
-    });
+    exec::parallel_for(
+        "two_level::prolong", exec::RangePolicy<S>(0, n),
+        CTRFE_LAMBDA(p_ptr, p_col, p_val, y, z)(std::size_t i) {
+          double s = 0.0;
+          for (auto k = std::size_t(p_ptr(i)); k < std::size_t(p_ptr(i + 1)); ++k)
+            s += p_val(k) * y(std::size_t(p_col(k)));
+          z(i) += s;  // z = S r + P y
+        });
     return;
   }
   // Balanced: M r = Q r + (I - Q A) S (I - A Q) r, Q = P A_c^{-1} P^T.
-  coarse_solve(r, pt_);
-  y_ = llt_.solve(rc_);  // y = A_c^{-1} P^T r
+  coarse_solve(r, pt_dev_, y, y_host_);  // y = A_c^{-1} P^T r
   {
-    const int* a_ptr = ap_.outerIndexPtr();
-    const int* a_col = ap_.innerIndexPtr();
-    const double* a_val = ap_.valuePtr();
-    const double* y = y_.data();
+    const exec::View<int*> a_ptr = ap_dev_.row_ptr, a_col = ap_dev_.col;
+    const exec::View<double*> a_val = ap_dev_.val;
     const Vector r1 = r1_;
-    exec::parallel_for("two_level::deflate", exec::RangePolicy<S>(0, n), [=](std::size_t i) {
-      double s = 0.0;
-      for (int k = a_ptr[i]; k < a_ptr[i + 1]; ++k) s += a_val[k] * y[a_col[k]];
-      r1(i) = r(i) - s;  // r1 = (I - A Q) r
-    });
+    exec::parallel_for(
+        "two_level::deflate", exec::RangePolicy<S>(0, n),
+        CTRFE_LAMBDA(a_ptr, a_col, a_val, y, r, r1)(std::size_t i) {
+          double s = 0.0;
+          for (auto k = std::size_t(a_ptr(i)); k < std::size_t(a_ptr(i + 1)); ++k)
+            s += a_val(k) * y(std::size_t(a_col(k)));
+          r1(i) = r(i) - s;  // r1 = (I - A Q) r
+        });
   }
-  smoother_.apply(r1_, z);  // z = S r1
-  coarse_solve(z, apt_);
-  y2_ = llt_.solve(rc_);  // y2 = A_c^{-1} (A P)^T z
-  y_ -= y2_;
-  const double* y = y_.data();
-  exec::parallel_for("two_level::prolong", exec::RangePolicy<S>(0, n), [=](std::size_t i) {
-    double s = 0.0;
-    for (int k = p_ptr[i]; k < p_ptr[i + 1]; ++k) s += p_val[k] * y[p_col[k]];
-    z(i) += s;  // z = z - Q A z + Q r
-  });
+  smoother_.apply(r1_, z);                  // z = S r1
+  coarse_solve(z, apt_dev_, y2, y2_host_);  // y2 = A_c^{-1} (A P)^T z
+  exec::parallel_for(
+      "two_level::prolong", exec::RangePolicy<S>(0, n),
+      CTRFE_LAMBDA(p_ptr, p_col, p_val, y, y2, z)(std::size_t i) {
+        double s = 0.0;
+        for (auto k = std::size_t(p_ptr(i)); k < std::size_t(p_ptr(i + 1)); ++k) {
+          const auto c = std::size_t(p_col(k));
+          s += p_val(k) * (y(c) - y2(c));
+        }
+        z(i) += s;  // z = z - Q A z + Q r
+      });
 }
 
 CsrMatrix galerkin_product(const LinearOperator& a, const CsrMatrix& p, double drop_tolerance) {
@@ -404,17 +498,21 @@ CsrMatrix galerkin_product(const LinearOperator& a, const CsrMatrix& p, double d
                                 " rows, the operator " + std::to_string(n));
   const Eigen::SparseMatrix<double> pc = p;  // column access
   Vector x("galerkin::x", n), y("galerkin::y", n);
+  const auto xh = exec::create_mirror_view(x);
+  const auto yh = exec::create_mirror_view(y);
   std::vector<Eigen::Triplet<double>> entries;
   double largest = 0.0;
   for (Eigen::Index j = 0; j < pc.outerSize(); ++j) {
-    exec::deep_copy(x, 0.0);
+    std::fill(xh.data(), xh.data() + n, 0.0);
     for (Eigen::SparseMatrix<double>::InnerIterator it(pc, j); it; ++it)
-      x(static_cast<std::size_t>(it.row())) = it.value();
+      xh(static_cast<std::size_t>(it.row())) = it.value();
+    exec::deep_copy(x, xh);
     a.apply(x, y);
+    exec::deep_copy(yh, y);
     for (std::size_t i = 0; i < n; ++i)
-      if (y(i) != 0.0) {
-        entries.emplace_back(static_cast<int>(i), static_cast<int>(j), y(i));
-        largest = std::max(largest, std::abs(y(i)));
+      if (yh(i) != 0.0) {
+        entries.emplace_back(static_cast<int>(i), static_cast<int>(j), yh(i));
+        largest = std::max(largest, std::abs(yh(i)));
       }
   }
   std::erase_if(entries, [&](const Eigen::Triplet<double>& t) {

@@ -54,13 +54,13 @@
 
 #include "core/exec/execution_space.hpp"
 #include "core/exec/view.hpp"
+#include "core/solvers/csr_view.hpp"
 #include "core/solvers/linear_operator.hpp"
 #include "core/solvers/preconditioners.hpp"
 
 namespace ctrfe::solvers {
 
 /// The sparse matrices of the coarse space (P and A P), row-major so that products gather by row.
-using CsrMatrix = Eigen::SparseMatrix<double, Eigen::RowMajor>;
 
 /// What VariableBlockJacobi keeps of each block.
 enum class BlockStorage {
@@ -131,10 +131,14 @@ class VariableBlockJacobi final : public LinearOperator {
   std::vector<std::size_t> offsets_, value_offsets_;
   BlockStorage storage_;
   BlockJacobiParameters parameters_;
-  std::vector<std::size_t> stored_offsets_;     // (block): where its L_k or B_k^{-1} starts
+  std::vector<std::size_t> stored_offsets_;  // (block): where its L_k or B_k^{-1} starts
+  // The same three offset tables on the device, and where each block's packed L_k starts in the
+  // set-up's double workspace.
+  exec::View<std::size_t*> off_, value_off_, stored_off_, packed_off_;
+  exec::View<double*> factor_work_;
   exec::View<double*> double_, double_staged_;  // factor (packed L_k) or inverse (B_k^{-1})
   exec::View<float*> single_, single_staged_;   // factor_single (packed L_k)
-  std::vector<int> status_;
+  exec::View<int*> status_;                     // (block): the set-up's verdict
 };
 
 /// The packed-values size of blocks with these offsets: sum of n_k^2.
@@ -179,24 +183,24 @@ class TwoLevel final : public LinearOperator {
   void apply(const Vector& r, const Vector& z) const override;
 
  private:
-  void coarse_solve(const Vector& fine, const CsrMatrix& transposed) const;
+  void coarse_solve(const Vector& fine, const CsrView& transposed, const Vector& y,
+                    const Vector::HostMirror& y_host) const;
 
   const LinearOperator& smoother_;
   TwoLevelForm form_;
-  CsrMatrix p_, ap_, pt_, apt_;
-  std::vector<int> pt_map_, apt_map_;  // (value of P^T, (A P)^T): its source in P, A P
+  CsrMatrix p_, ap_, pt_, apt_;                // host copies: the set-up and pattern checks
+  CsrView p_dev_, ap_dev_, pt_dev_, apt_dev_;  // what the kernels read
+  exec::View<int*> pt_map_, apt_map_;          // (value of P^T, (A P)^T): its source in P, A P
   Eigen::SparseMatrix<double> coarse_;
+  CsrView coarse_dev_;  // A_c's column-major pattern (column starts, row indices) and values
   Eigen::SimplicialLLT<Eigen::SparseMatrix<double>> llt_;
   std::size_t analyses_ = 0;
-  // Workspace of apply.
-  mutable Eigen::VectorXd rc_, y_, y2_;
-  mutable Vector r1_;
+  // Workspace of apply: the restricted residual and coarse corrections on the device, and the
+  // host side of the coarse solve.
+  Vector rc_, y_, y2_, r1_;
+  Vector::HostMirror rc_host_, y_host_, y2_host_;
 };
 
-/// A P formed column by column with n_c applications of A (columns of P as dense vectors): the
-/// generic route, for tests and small problems. A finite-element code should build A P element
-/// by element instead (kernels/shell/rod_coarse_space.hpp). Entries below drop_tolerance times
-/// the largest |(A P)_ij| are left out.
 CsrMatrix galerkin_product(const LinearOperator& a, const CsrMatrix& p,
                            double drop_tolerance = 0.0);
 

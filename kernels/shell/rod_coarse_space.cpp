@@ -177,7 +177,7 @@ void RodCoarseSpace::fill_prolongation() {
   const ShellSystem& s = system_;
   // Ring centroids of the current geometry, and the arc length along them (the hats' variable).
   std::vector<Eigen::Vector3d> centre(L.rings);
-  exec::parallel_for("rod::centroids", L.rings, [&](std::size_t k) {
+  exec::host_parallel_for("rod::centroids", L.rings, [&](std::size_t k) {
     Eigen::Vector3d c = Eigen::Vector3d::Zero();
     for (std::size_t j = 0; j < L.nodes_per_ring; ++j) c += s.position(k * L.nodes_per_ring + j);
     centre[k] = c / double(L.nodes_per_ring);
@@ -196,7 +196,7 @@ void RodCoarseSpace::fill_prolongation() {
   const int* col = p_.innerIndexPtr();
   double* val = p_.valuePtr();
   const std::vector<std::size_t>& kept = kept_;
-  exec::parallel_for("rod::prolongation", s.nodes(), [&](std::size_t n) {
+  exec::host_parallel_for("rod::prolongation", s.nodes(), [&](std::size_t n) {
     const std::size_t k = n / L.nodes_per_ring;
     const Eigen::Vector3d x = s.position(n), v1 = s.frame_v1(n), v2 = s.frame_v2(n);
     for (std::size_t d = 0; d < kNodeDofs; ++d) {
@@ -233,7 +233,7 @@ void RodCoarseSpace::fill_tangent_times_prolongation(const ShiftedTangent& st) {
   const int* k_ptr = kp_.outerIndexPtr();
   const int* k_col = kp_.innerIndexPtr();
   double* k_val = kp_.valuePtr();
-  exec::parallel_for("rod::tangent_times_p", s.nodes(), [&](std::size_t n) {
+  exec::host_parallel_for("rod::tangent_times_p", s.nodes(), [&](std::size_t n) {
     // Every free row of node n spans the same columns [lo, lo + width).
     std::size_t first_row = kNodeDofs * n;
     while (first_row < kNodeDofs * n + kNodeDofs && k_ptr[first_row] == k_ptr[first_row + 1])
@@ -280,8 +280,8 @@ void RodCoarseSpace::add_shift_times_prolongation(const ShiftedTangent& a) {
   // holds the stations of every node sharing an element with i's node, which covers S P where S
   // couples only such nodes; an entry outside it is reported rather than dropped.
   int outside = 0;
-  exec::parallel_reduce(
-      "rod::shift_times_p", exec::RangePolicy<>(0, system_.dofs()),
+  exec::host_parallel_reduce(
+      "rod::shift_times_p", system_.dofs(),
       [&](std::size_t i, int& bad) {
         if (k_ptr[i] == k_ptr[i + 1]) return;  // a fixed row: the identity's, P has no row there
         const int* row_begin = k_col + k_ptr[i];
@@ -321,7 +321,7 @@ void RodCoarseSpace::ring_blocks(const exec::View<double*>& values,
   const exec::View<int**>& conn = s.connectivity();
   const exec::View<double***>& ke = s.element_tangents();
   const std::size_t npe = conn.extent(1);
-  exec::parallel_for("rod::ring_blocks", nb, [&](std::size_t b) {
+  exec::host_parallel_for("rod::ring_blocks", nb, [&](std::size_t b) {
     const std::size_t o = block_offsets_[b], m = block_offsets_[b + 1] - o;
     Eigen::Map<Eigen::MatrixXd> B(values.data() + voff[b], Eigen::Index(m), Eigen::Index(m));
     B.setZero();

@@ -111,7 +111,7 @@ bool ShellDynamics::predict(const Snapshot& start, double t_previous, const Vect
   }
   restore(start);
   shell_.update(du_previous);
-  exec::parallel_for("shell_dynamics::predict", nn, [&](std::size_t n) {
+  exec::host_parallel_for("shell_dynamics::predict", nn, [&](std::size_t n) {
     const Eigen::Vector3d x =
         q * (shell_.position(n) - mp.centre - mp.shift) + mt.centre + mt.shift;
     const Eigen::Vector3d target = q * shell_.director(n);
@@ -130,7 +130,7 @@ bool ShellDynamics::predict(const Snapshot& start, double t_previous, const Vect
 
 void ShellDynamics::transport(const Vector& du, const Vector& v, const Vector& a) {
   if (transport_ == RotationTransport::frame) return;
-  exec::parallel_for("shell_dynamics::transport", shell_.nodes(), [&](std::size_t n) {
+  exec::host_parallel_for("shell_dynamics::transport", shell_.nodes(), [&](std::size_t n) {
     const std::size_t i = 5 * n + 3;
     if (shell_.is_fixed(i) && shell_.is_fixed(i + 1)) return;
     const double theta[2] = {du(i), du(i + 1)};

@@ -148,8 +148,8 @@ const char* to_string(MassKind kind) {
 }
 
 ShellMass::ShellMass(exec::View<double**> x0, exec::View<double**> director0,
-                     exec::View<double*> thickness, exec::View<int**> connectivity,
-                     double density, MassKind kind)
+                     exec::View<double*> thickness, exec::View<int**> connectivity, double density,
+                     MassKind kind)
     : kind_(kind), density_(density) {
   const std::size_t npe = connectivity.extent(1), ne = connectivity.extent(0);
   const std::size_t nn = x0.extent(0);
@@ -213,7 +213,8 @@ ShellMass::ShellMass(exec::View<double**> x0, exec::View<double**> director0,
   for (std::size_t e = 0; e < ne; ++e)
     for (std::size_t k = 0; k < npe; ++k)
       for (std::size_t l = 0; l < npe; ++l) {
-        const std::size_t i = entry(static_cast<std::size_t>(connectivity(e, k)), connectivity(e, l));
+        const std::size_t i =
+            entry(static_cast<std::size_t>(connectivity(e, k)), connectivity(e, l));
         m_[i] += em[e].m[k][l];
         d_[i] += em[e].d[k][l];
         dt_[i] += em[e].d[l][k];
@@ -224,7 +225,7 @@ ShellMass::ShellMass(exec::View<double**> x0, exec::View<double**> director0,
 void ShellMass::apply(const ShellSystem& system, const Vector& x, const Vector& y) const {
   const std::size_t nn = nodes();
   if (kind_ == MassKind::lumped) {
-    exec::parallel_for("shell_mass::apply_lumped", nn, [&](std::size_t n) {
+    exec::host_parallel_for("shell_mass::apply_lumped", nn, [&](std::size_t n) {
       for (std::size_t d = 0; d < 3; ++d) y(5 * n + d) = lumped_mass_[n] * x(5 * n + d);
       for (std::size_t d = 3; d < 5; ++d) y(5 * n + d) = lumped_rotary_[n] * x(5 * n + d);
     });
@@ -233,11 +234,11 @@ void ShellMass::apply(const ShellSystem& system, const Vector& x, const Vector& 
   // The spatial director rates w_l = P_l theta_l first, then one gather per node.
   std::vector<Vec3> w(nn);
   std::vector<Tangent> p(nn);
-  exec::parallel_for("shell_mass::director_rates", nn, [&](std::size_t n) {
+  exec::host_parallel_for("shell_mass::director_rates", nn, [&](std::size_t n) {
     p[n] = tangent(system, n);
     w[n] = x(5 * n + 3) * p[n].p0 + x(5 * n + 4) * p[n].p1;
   });
-  exec::parallel_for("shell_mass::apply", nn, [&](std::size_t k) {
+  exec::host_parallel_for("shell_mass::apply", nn, [&](std::size_t k) {
     Vec3 yu = Vec3::Zero(), z = Vec3::Zero();
     for (std::size_t i = row_ptr_[k]; i < row_ptr_[k + 1]; ++i) {
       const auto l = static_cast<std::size_t>(col_[i]);
@@ -260,8 +261,7 @@ Eigen::SparseMatrix<double> ShellMass::assemble(const ShellSystem& system) const
     t.reserve(dofs());
     for (std::size_t k = 0; k < nn; ++k)
       for (std::size_t d = 0; d < 5; ++d)
-        t.emplace_back(int(5 * k + d), int(5 * k + d),
-                       d < 3 ? lumped_mass_[k] : lumped_rotary_[k]);
+        t.emplace_back(int(5 * k + d), int(5 * k + d), d < 3 ? lumped_mass_[k] : lumped_rotary_[k]);
     M.setFromTriplets(t.begin(), t.end());
     return M;
   }
@@ -281,7 +281,8 @@ Eigen::SparseMatrix<double> ShellMass::assemble(const ShellSystem& system) const
         }
       }
       for (int a = 0; a < 2; ++a)
-        for (int b = 0; b < 2; ++b) t.emplace_back(rk + 3 + a, cl + 3 + b, c_[i] * pk[a].dot(pl[b]));
+        for (int b = 0; b < 2; ++b)
+          t.emplace_back(rk + 3 + a, cl + 3 + b, c_[i] * pk[a].dot(pl[b]));
     }
   M.setFromTriplets(t.begin(), t.end());
   return M;
@@ -290,7 +291,7 @@ Eigen::SparseMatrix<double> ShellMass::assemble(const ShellSystem& system) const
 exec::View<double***> ShellMass::block_diagonal(const ShellSystem& system) const {
   const std::size_t nn = nodes();
   exec::View<double***> B("shell_mass::block_diagonal", nn, 5, 5);
-  exec::parallel_for("shell_mass::block_diagonal", nn, [&](std::size_t k) {
+  exec::host_parallel_for("shell_mass::block_diagonal", nn, [&](std::size_t k) {
     if (kind_ == MassKind::lumped) {
       for (std::size_t d = 0; d < 5; ++d) B(k, d, d) = d < 3 ? lumped_mass_[k] : lumped_rotary_[k];
       return;

@@ -140,7 +140,7 @@ void ShellSystem::store_reference() {
   ref_d_ = exec::View<double***>("shell::reference_d", elements(), np, 15);
   ref_metric_ = exec::View<double***>("shell::reference_metric", elements(), np, 3);
   ref_tied_ = exec::View<double**>("shell::reference_tied", elements(), nt);
-  exec::parallel_for("shell::reference", elements(), [&](std::size_t e) {
+  exec::host_parallel_for("shell::reference", elements(), [&](std::size_t e) {
     const Reference r = Element<N>::reference(gather<N>(e), material_);
     for (std::size_t q = 0; q < np; ++q) {
       for (std::size_t i = 0; i < 15; ++i) ref_d_(e, q, i) = r.D[q][i];
@@ -229,8 +229,8 @@ template <int N>
 double ShellSystem::evaluate_elements(bool with_tangent) {
   constexpr int nd = shell::kDofsPerNode * N;
   double energy = 0.0;
-  exec::parallel_reduce(
-      Element<N>::kEvaluate, exec::RangePolicy<>(0, elements()),
+  exec::host_parallel_reduce(
+      Element<N>::kEvaluate, elements(),
       [&](std::size_t e, double& sum) {
         const shell::Nodes<N> nodes = gather_current<N>(e);
         double* fe = &fe_(e, 0);
@@ -255,12 +255,12 @@ double ShellSystem::evaluate(bool with_tangent) {
 }
 
 void ShellSystem::internal_force(const Vector& f) const {
-  exec::parallel_for("shell::force_init", dofs(), [&](std::size_t i) { f(i) = 0.0; });
+  exec::host_parallel_for("shell::force_init", dofs(), [&](std::size_t i) { f(i) = 0.0; });
   // Scatter colour by colour: elements of one colour touch disjoint nodes.
   with_element(nodes_per_element(), [&](auto n) {
     constexpr int N = decltype(n)::value;
     for (const auto& colour : colours_)
-      exec::parallel_for(Element<N>::kScatter, colour.size(), [&](std::size_t c) {
+      exec::host_parallel_for(Element<N>::kScatter, colour.size(), [&](std::size_t c) {
         const auto e = static_cast<std::size_t>(colour[c]);
         for (std::size_t k = 0; k < N; ++k)
           for (std::size_t d = 0; d < 5; ++d)
@@ -271,8 +271,8 @@ void ShellSystem::internal_force(const Vector& f) const {
 
 void ShellSystem::residual(const Vector& f_ext, const Vector& r) const {
   internal_force(r);
-  exec::parallel_for("shell::residual", dofs(),
-                     [&](std::size_t i) { r(i) = fixed_[i] ? 0.0 : r(i) - f_ext(i); });
+  exec::host_parallel_for("shell::residual", dofs(),
+                          [&](std::size_t i) { r(i) = fixed_[i] ? 0.0 : r(i) - f_ext(i); });
 }
 
 namespace {
@@ -308,7 +308,7 @@ void ShellSystem::apply_stored(const Vector& x, const Vector& y) const {
   constexpr std::size_t nd = shell::kDofsPerNode * N;
   const std::size_t ne = elements(), blocks = (ne + apply_block_ - 1) / apply_block_;
   for (std::size_t parity = 0; parity < 2; ++parity)
-    exec::parallel_for(Element<N>::kApply, (blocks + 1 - parity) / 2, [&](std::size_t i) {
+    exec::host_parallel_for(Element<N>::kApply, (blocks + 1 - parity) / 2, [&](std::size_t i) {
       const std::size_t b = 2 * i + parity;
       for (std::size_t e = b * apply_block_; e < std::min(ne, (b + 1) * apply_block_); ++e) {
         double xe[nd];
@@ -342,7 +342,7 @@ void ShellSystem::apply_stored(const Vector& x, const Vector& y) const {
 template <int N>
 void ShellSystem::apply_on_the_fly(const Vector& x, const Vector& y) const {
   for (const auto& colour : colours_)
-    exec::parallel_for(Element<N>::kApplyOnTheFly, colour.size(), [&](std::size_t c) {
+    exec::host_parallel_for(Element<N>::kApplyOnTheFly, colour.size(), [&](std::size_t c) {
       const auto e = static_cast<std::size_t>(colour[c]);
       typename Element<N>::TangentBuffer T{};
       Element<N>::kernel(gather_current<N>(e),
@@ -359,9 +359,9 @@ void ShellSystem::apply_tangent(const Vector& x, const Vector& y) const {
 }
 
 void ShellSystem::apply_tangent_on_the_fly(const Vector& x, const Vector& y) const {
-  exec::parallel_for("shell::apply_init", dofs(), [&](std::size_t i) { y(i) = 0.0; });
+  exec::host_parallel_for("shell::apply_init", dofs(), [&](std::size_t i) { y(i) = 0.0; });
   with_element(nodes_per_element(), [&](auto n) { apply_on_the_fly<decltype(n)::value>(x, y); });
-  exec::parallel_for("shell::mask_apply", dofs(), [&](std::size_t i) {
+  exec::host_parallel_for("shell::mask_apply", dofs(), [&](std::size_t i) {
     if (fixed_[i]) y(i) = x(i);
   });
 }
@@ -371,7 +371,7 @@ exec::View<double***> ShellSystem::block_diagonal() const {
   with_element(nodes_per_element(), [&](auto npe) {
     constexpr int N = decltype(npe)::value;
     for (const auto& colour : colours_)
-      exec::parallel_for(Element<N>::kBlockDiagonal, colour.size(), [&](std::size_t c) {
+      exec::host_parallel_for(Element<N>::kBlockDiagonal, colour.size(), [&](std::size_t c) {
         const auto e = static_cast<std::size_t>(colour[c]);
         for (std::size_t k = 0; k < N; ++k) {
           const auto n = static_cast<std::size_t>(conn_(e, k));
@@ -446,7 +446,7 @@ Eigen::SparseMatrix<double> ShellSystem::assemble() const {
 }
 
 void ShellSystem::update(const Vector& du) {
-  exec::parallel_for("shell::update", nodes(), [&](std::size_t n) {
+  exec::host_parallel_for("shell::update", nodes(), [&](std::size_t n) {
     Vec3 x = row(x_, n);
     for (std::size_t d = 0; d < 3; ++d)
       if (!fixed_[5 * n + d]) x(long(d)) += du(5 * n + d);

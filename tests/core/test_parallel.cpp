@@ -83,7 +83,8 @@ TYPED_TEST(ParallelBackends, ForCoversEveryIndexExactlyOnce) {
   using Space = typename TestFixture::space;
   constexpr std::size_t n = 100'003;  // odd, so that the chunks are uneven
   View<int*> hits("hits", n);
-  parallel_for("cover", RangePolicy<Space>(0, n), [=](std::size_t i) { hits(i) += 1; });
+  parallel_for(
+      "cover", RangePolicy<Space>(0, n), CTRFE_LAMBDA(hits)(std::size_t i) { hits(i) += 1; });
   std::size_t wrong = 0;
   for (std::size_t i = 0; i < n; ++i) wrong += hits(i) != 1 ? 1u : 0u;
   EXPECT_EQ(wrong, 0u);
@@ -93,16 +94,19 @@ TYPED_TEST(ParallelBackends, ForHonoursNonZeroBegin) {
   using Space = typename TestFixture::space;
   constexpr std::size_t n = 100;
   View<int*> hits("hits", n);
-  parallel_for("offset", RangePolicy<Space>(17, 83), [=](std::size_t i) { hits(i) += 1; });
+  parallel_for(
+      "offset", RangePolicy<Space>(17, 83), CTRFE_LAMBDA(hits)(std::size_t i) { hits(i) += 1; });
   for (std::size_t i = 0; i < n; ++i) EXPECT_EQ(hits(i), (i >= 17 && i < 83) ? 1 : 0) << i;
 }
 
 TYPED_TEST(ParallelBackends, EmptyRangeRunsNothing) {
   using Space = typename TestFixture::space;
-  std::atomic<int> calls{0};
-  parallel_for("empty", RangePolicy<Space>(5, 5), [&](std::size_t) { ++calls; });
-  parallel_for("reversed", RangePolicy<Space>(10, 3), [&](std::size_t) { ++calls; });
-  EXPECT_EQ(calls.load(), 0);
+  View<int*> calls("calls", 1);
+  parallel_for(
+      "empty", RangePolicy<Space>(5, 5), CTRFE_LAMBDA(calls)(std::size_t) { ++calls(0); });
+  parallel_for(
+      "reversed", RangePolicy<Space>(10, 3), CTRFE_LAMBDA(calls)(std::size_t) { ++calls(0); });
+  EXPECT_EQ(calls(0), 0);
   const RangePolicy<Space> reversed(10, 3);  // end <= begin is clamped to an empty range
   EXPECT_EQ(reversed.begin, 10u);
   EXPECT_EQ(reversed.end, 10u);
@@ -111,24 +115,25 @@ TYPED_TEST(ParallelBackends, EmptyRangeRunsNothing) {
   std::int64_t sum = 42;
   parallel_reduce(
       "empty_sum", RangePolicy<Space>(7, 2),
-      [&](std::size_t, std::int64_t& u) {
-        ++calls;
+      CTRFE_LAMBDA(calls)(std::size_t, std::int64_t & u) {
+        ++calls(0);
         u += 1;
       },
       sum);
   EXPECT_EQ(sum, 0);
   double mx = 0.0;
   parallel_reduce(
-      "empty_max", RangePolicy<Space>(3, 3), [](std::size_t, double& u) { u = 1.0; },
+      "empty_max", RangePolicy<Space>(3, 3), CTRFE_LAMBDA()(std::size_t, double& u) { u = 1.0; },
       Max<double>(mx));
   EXPECT_EQ(mx, std::numeric_limits<double>::lowest());
-  EXPECT_EQ(calls.load(), 0);
+  EXPECT_EQ(calls(0), 0);
 }
 
 TYPED_TEST(ParallelBackends, ForOverCountUsesTheDefaultSpace) {
   constexpr std::size_t n = 1000;
   View<int*> hits("hits", n);
-  parallel_for("count", n, [=](std::size_t i) { hits(i) += static_cast<int>(i); });
+  parallel_for(
+      "count", n, CTRFE_LAMBDA(hits)(std::size_t i) { hits(i) += static_cast<int>(i); });
   for (std::size_t i = 0; i < n; ++i) ASSERT_EQ(hits(i), static_cast<int>(i));
 }
 
@@ -140,14 +145,14 @@ TYPED_TEST(ParallelBackends, ReduceSumInt64IsExact) {
   std::int64_t sum = -7;
   parallel_reduce(
       "sum_i64", RangePolicy<Space>(0, n),
-      [](std::size_t i, std::int64_t& u) { u += static_cast<std::int64_t>(i); },
+      CTRFE_LAMBDA()(std::size_t i, std::int64_t & u) { u += static_cast<std::int64_t>(i); },
       Sum<std::int64_t>(sum));
   EXPECT_EQ(sum, std::int64_t{499'999'500'000});  // n (n - 1) / 2, past 32 bits
 
   std::int64_t offset_sum = 0;
   parallel_reduce(
       "sum_offset", RangePolicy<Space>(1000, 2000),
-      [](std::size_t i, std::int64_t& u) { u += static_cast<std::int64_t>(i); },
+      CTRFE_LAMBDA()(std::size_t i, std::int64_t & u) { u += static_cast<std::int64_t>(i); },
       Sum<std::int64_t>(offset_sum));
   EXPECT_EQ(offset_sum, std::int64_t{1'499'500});  // (1000 + 1999) * 1000 / 2
 }
@@ -162,14 +167,14 @@ TYPED_TEST(ParallelBackends, ReduceMaxOfNegativeValuesAndItsPosition) {
   v(argmax) = -3.5;
   double mx = 0.0;
   parallel_reduce(
-      "max", RangePolicy<Space>(0, n), [=](std::size_t i, double& u) { u = std::max(u, v(i)); },
-      Max<double>(mx));
+      "max", RangePolicy<Space>(0, n),
+      CTRFE_LAMBDA(v)(std::size_t i, double& u) { u = std::max(u, v(i)); }, Max<double>(mx));
   EXPECT_EQ(mx, -3.5);
 
   std::int64_t where = -2;
   parallel_reduce(
       "argmax", RangePolicy<Space>(0, n),
-      [=](std::size_t i, std::int64_t& u) {
+      CTRFE_LAMBDA(v, mx)(std::size_t i, std::int64_t & u) {
         if (v(i) == mx) u = std::max(u, static_cast<std::int64_t>(i));
       },
       Max<std::int64_t>(where));
@@ -178,7 +183,8 @@ TYPED_TEST(ParallelBackends, ReduceMaxOfNegativeValuesAndItsPosition) {
   int imax = 0;
   parallel_reduce(
       "max_int", RangePolicy<Space>(0, n),
-      [](std::size_t i, int& u) { u = std::max(u, -static_cast<int>(i) - 1); }, Max<int>(imax));
+      CTRFE_LAMBDA()(std::size_t i, int& u) { u = std::max(u, -static_cast<int>(i) - 1); },
+      Max<int>(imax));
   EXPECT_EQ(imax, -1);
 }
 
@@ -191,14 +197,14 @@ TYPED_TEST(ParallelBackends, ReduceMinOfMixedAndPositiveValues) {
   v(argmin) = -1.0e6;
   double mn = 0.0;
   parallel_reduce(
-      "min", RangePolicy<Space>(0, n), [=](std::size_t i, double& u) { u = std::min(u, v(i)); },
-      Min<double>(mn));
+      "min", RangePolicy<Space>(0, n),
+      CTRFE_LAMBDA(v)(std::size_t i, double& u) { u = std::min(u, v(i)); }, Min<double>(mn));
   EXPECT_EQ(mn, -1.0e6);
 
   std::int64_t where = std::numeric_limits<std::int64_t>::max();
   parallel_reduce(
       "argmin", RangePolicy<Space>(0, n),
-      [=](std::size_t i, std::int64_t& u) {
+      CTRFE_LAMBDA(v, mn)(std::size_t i, std::int64_t & u) {
         if (v(i) == mn) u = std::min(u, static_cast<std::int64_t>(i));
       },
       Min<std::int64_t>(where));
@@ -208,7 +214,7 @@ TYPED_TEST(ParallelBackends, ReduceMinOfMixedAndPositiveValues) {
   double mn_pos = 0.0;
   parallel_reduce(
       "min_pos", RangePolicy<Space>(0, n),
-      [](std::size_t i, double& u) {
+      CTRFE_LAMBDA()(std::size_t i, double& u) {
         u = std::min(u, i == 4321 ? 0.25 : 1.0 + static_cast<double>((i * 7919) % n));
       },
       Min<double>(mn_pos));
@@ -219,13 +225,13 @@ TYPED_TEST(ParallelBackends, PlainScalarResultMeansSum) {
   using Space = typename TestFixture::space;
   double half_sum = -1.0;
   parallel_reduce(
-      "scalar_double", RangePolicy<Space>(0, 1000), [](std::size_t, double& u) { u += 0.5; },
-      half_sum);
+      "scalar_double", RangePolicy<Space>(0, 1000),
+      CTRFE_LAMBDA()(std::size_t, double& u) { u += 0.5; }, half_sum);
   EXPECT_EQ(half_sum, 500.0);
   std::int64_t isum = 99;
   parallel_reduce(
       "scalar_i64", RangePolicy<Space>(10, 20),
-      [](std::size_t i, std::int64_t& u) { u += static_cast<std::int64_t>(i); }, isum);
+      CTRFE_LAMBDA()(std::size_t i, std::int64_t & u) { u += static_cast<std::int64_t>(i); }, isum);
   EXPECT_EQ(isum, 145);
 }
 
@@ -236,7 +242,7 @@ TYPED_TEST(ParallelBackends, DoubleSumIsBitwiseReproducible) {
     double s = 0.0;
     parallel_reduce(
         "det_sum", RangePolicy<Space>(0, n),
-        [](std::size_t i, double& u) { u += 1.0 / static_cast<double>(i + 1); }, s);
+        CTRFE_LAMBDA()(std::size_t i, double& u) { u += 1.0 / static_cast<double>(i + 1); }, s);
     return s;
   };
   const double first = run();
@@ -249,14 +255,15 @@ TYPED_TEST(ParallelBackends, DoubleSumFollowsTheDocumentedChunkOrder) {
   constexpr std::size_t n = 200'001;
   double s = 0.0;
   parallel_reduce(
-      "chunk_sum", RangePolicy<Space>(0, n), [](std::size_t i, double& u) { u += term(i); }, s);
+      "chunk_sum", RangePolicy<Space>(0, n),
+      CTRFE_LAMBDA()(std::size_t i, double& u) { u += term(i); }, s);
   const double expected = chunked_reference_sum(n, effective_threads<TypeParam>());
   EXPECT_EQ(bits(s), bits(expected)) << s << " vs " << expected;
 }
 
 // --- nesting ---------------------------------------------------------------------------------
 
-TYPED_TEST(ParallelBackends, NestedDispatchRunsSeriallyAndIsCorrect) {
+TYPED_TEST(ParallelBackends, DispatchFromAHostTaskRunsSeriallyAndIsCorrect) {
   using Space = typename TestFixture::space;
   constexpr std::size_t rows = 64;
   constexpr std::size_t cols = 1000;
@@ -264,17 +271,20 @@ TYPED_TEST(ParallelBackends, NestedDispatchRunsSeriallyAndIsCorrect) {
   View<int**> hits("hits", rows, cols);
   // Inner iterations seen on another thread, or inside a new (even one-thread) team.
   View<int*> escaped("escaped", rows);
-  parallel_for("outer", RangePolicy<Space>(0, rows), [=](std::size_t r) {
+  ctrfe::exec::host_parallel_for("outer", rows, [=](std::size_t r) {
     const int outer_thread = omp_get_thread_num();
     const int outer_level = omp_get_level();
-    parallel_for("inner_for", RangePolicy<Space>(0, cols), [=](std::size_t c) {
-      hits(r, c) += 1;
-      if (omp_get_thread_num() != outer_thread || omp_get_level() != outer_level) escaped(r) += 1;
-    });
+    parallel_for(
+        "inner_for", RangePolicy<Space>(0, cols),
+        CTRFE_LAMBDA(hits, escaped, r, outer_thread, outer_level)(std::size_t c) {
+          hits(r, c) += 1;
+          if (omp_get_thread_num() != outer_thread || omp_get_level() != outer_level)
+            escaped(r) += 1;
+        });
     std::int64_t s = -1;
     parallel_reduce(
         "inner_reduce", RangePolicy<Space>(0, cols),
-        [=](std::size_t c, std::int64_t& u) {
+        CTRFE_LAMBDA(escaped, r, cols, outer_level)(std::size_t c, std::int64_t & u) {
           u += static_cast<std::int64_t>(r * cols + c);
           if (omp_get_level() != outer_level) escaped(r) += 1;
         },
@@ -299,10 +309,11 @@ TEST_F(ExecState, OpenMPWithTwoThreadsUsesMoreThanOneThread) {
   constexpr std::size_t n = 1000;
   View<int*> tid("tid", n);
   View<int*> team("team", n);
-  parallel_for("tid", RangePolicy<OpenMP>(0, n), [=](std::size_t i) {
-    tid(i) = omp_get_thread_num();
-    team(i) = omp_get_num_threads();
-  });
+  parallel_for(
+      "tid", RangePolicy<OpenMP>(0, n), CTRFE_LAMBDA(tid, team)(std::size_t i) {
+        tid(i) = omp_get_thread_num();
+        team(i) = omp_get_num_threads();
+      });
   const std::set<int> seen(tid.data(), tid.data() + n);
   EXPECT_GT(seen.size(), 1u);
   EXPECT_EQ(*seen.begin(), 0);
@@ -312,8 +323,9 @@ TEST_F(ExecState, OpenMPWithTwoThreadsUsesMoreThanOneThread) {
 
   // The default space after initialize(2) is the same OpenMP dispatch.
   View<int*> dtid("dtid", n);
-  parallel_for("dtid", RangePolicy<DefaultExecutionSpace>(0, n),
-               [=](std::size_t i) { dtid(i) = omp_get_thread_num(); });
+  parallel_for(
+      "dtid", RangePolicy<DefaultExecutionSpace>(0, n),
+      CTRFE_LAMBDA(dtid)(std::size_t i) { dtid(i) = omp_get_thread_num(); });
   EXPECT_GT(std::set<int>(dtid.data(), dtid.data() + n).size(), 1u);
 }
 
@@ -327,10 +339,10 @@ TEST_F(ExecState, FourThreadSumJoinsChunksInThreadOrder) {
   double by_openmp = 0.0;
   parallel_reduce(
       "sum4_default", RangePolicy<DefaultExecutionSpace>(0, n),
-      [](std::size_t i, double& u) { u += skewed_term(i); }, by_default);
+      CTRFE_LAMBDA()(std::size_t i, double& u) { u += skewed_term(i); }, by_default);
   parallel_reduce(
       "sum4_openmp", RangePolicy<OpenMP>(0, n),
-      [](std::size_t i, double& u) { u += skewed_term(i); }, by_openmp);
+      CTRFE_LAMBDA()(std::size_t i, double& u) { u += skewed_term(i); }, by_openmp);
   EXPECT_EQ(bits(by_default), bits(expected)) << by_default << " vs " << expected;
   EXPECT_EQ(bits(by_openmp), bits(expected)) << by_openmp << " vs " << expected;
 }
@@ -351,11 +363,11 @@ TEST_F(ExecState, BoolReductionsLoseNoUpdateAcrossThreads) {
     bool any = false;
     bool all = true;
     parallel_reduce(
-        "any", RangePolicy<OpenMP>(0, 2), [](std::size_t i, bool& u) { u = u || i == 0; },
-        Max<bool>(any));
+        "any", RangePolicy<OpenMP>(0, 2),
+        CTRFE_LAMBDA()(std::size_t i, bool& u) { u = u || i == 0; }, Max<bool>(any));
     parallel_reduce(
-        "all", RangePolicy<OpenMP>(0, 2), [](std::size_t i, bool& u) { u = u && i != 0; },
-        Min<bool>(all));
+        "all", RangePolicy<OpenMP>(0, 2),
+        CTRFE_LAMBDA()(std::size_t i, bool& u) { u = u && i != 0; }, Min<bool>(all));
     lost_any += any ? 0 : 1;
     lost_all += all ? 1 : 0;
     ++runs;
@@ -368,8 +380,11 @@ TEST_F(ExecState, DefaultSpaceAfterInitialize1RunsInTheCallingThread) {
   ctrfe::exec::initialize(1);
   constexpr std::size_t n = 1000;
   View<int*> outside("outside", n);  // iterations that ran inside an OpenMP team
-  parallel_for("serial_default", RangePolicy<DefaultExecutionSpace>(0, n),
-               [=](std::size_t i) { outside(i) = omp_get_level() + omp_get_thread_num(); });
+  parallel_for(
+      "serial_default", RangePolicy<DefaultExecutionSpace>(0, n),
+      CTRFE_LAMBDA(outside)(std::size_t i) {
+        outside(i) = omp_get_level() + omp_get_thread_num();
+      });
   EXPECT_EQ(*std::max_element(outside.data(), outside.data() + n), 0);
 }
 
@@ -383,11 +398,11 @@ TEST_F(ExecState, SerialAndOpenMPOneThreadAreBitwiseIdentical) {
   double serial = 0.0;
   double openmp = 0.0;
   parallel_reduce(
-      "serial_sum", RangePolicy<Serial>(0, n), [](std::size_t i, double& u) { u += term(i); },
-      serial);
+      "serial_sum", RangePolicy<Serial>(0, n),
+      CTRFE_LAMBDA()(std::size_t i, double& u) { u += term(i); }, serial);
   parallel_reduce(
-      "openmp_sum", RangePolicy<OpenMP>(0, n), [](std::size_t i, double& u) { u += term(i); },
-      openmp);
+      "openmp_sum", RangePolicy<OpenMP>(0, n),
+      CTRFE_LAMBDA()(std::size_t i, double& u) { u += term(i); }, openmp);
   EXPECT_EQ(bits(serial), bits(openmp)) << serial << " vs " << openmp;
   double plain = 0.0;  // and both equal the plain left-to-right loop
   for (std::size_t i = 0; i < n; ++i) plain += term(i);
@@ -396,7 +411,8 @@ TEST_F(ExecState, SerialAndOpenMPOneThreadAreBitwiseIdentical) {
   int team = 0;
   parallel_reduce(
       "team", RangePolicy<OpenMP>(0, 100),
-      [](std::size_t, int& u) { u = std::max(u, omp_get_num_threads()); }, Max<int>(team));
+      CTRFE_LAMBDA()(std::size_t, int& u) { u = std::max(u, omp_get_num_threads()); },
+      Max<int>(team));
   EXPECT_EQ(team, 1);
 }
 

@@ -52,8 +52,10 @@ class Profiling : public ctrfe::exec::test::ExecStateTest {
   void SetUp() override {
     ExecStateTest::SetUp();
     profiling::reset();
+    profiling::set_enabled(true);
   }
   void TearDown() override {
+    profiling::set_enabled(false);
     profiling::reset();
     ExecStateTest::TearDown();
   }
@@ -61,8 +63,9 @@ class Profiling : public ctrfe::exec::test::ExecStateTest {
 
 TEST_F(Profiling, LabelledForIsCountedAndTimed) {
   for (int call = 0; call < 3; ++call)
-    parallel_for("prof_busy", RangePolicy<Serial>(0, 1000),
-                 [](std::size_t i) { busy_iteration(i, 500); });
+    parallel_for(
+        "prof_busy", RangePolicy<Serial>(0, 1000),
+        CTRFE_LAMBDA()(std::size_t i) { busy_iteration(i, 500); });
   const auto records = profiling::kernel_records();
   ASSERT_EQ(records.size(), 1u);
   const auto busy = find(records, "prof_busy");
@@ -76,8 +79,9 @@ TEST_F(Profiling, LabelledForIsCountedAndTimed) {
 TEST_F(Profiling, OpenMPDispatchCountsOncePerCallNotPerThread) {
   ctrfe::exec::initialize(2);
   for (int call = 0; call < 3; ++call)
-    parallel_for("prof_omp", RangePolicy<OpenMP>(0, 1000),
-                 [](std::size_t i) { busy_iteration(i, 999); });
+    parallel_for(
+        "prof_omp", RangePolicy<OpenMP>(0, 1000),
+        CTRFE_LAMBDA()(std::size_t i) { busy_iteration(i, 999); });
   const auto omp = find(profiling::kernel_records(), "prof_omp");
   ASSERT_TRUE(omp.has_value());
   EXPECT_EQ(omp->calls, 3);
@@ -89,13 +93,14 @@ TEST_F(Profiling, ReduceLabelsAreRecorded) {
     std::int64_t sum = 0;
     parallel_reduce(
         "prof_sum", RangePolicy<Serial>(0, 100),
-        [](std::size_t i, std::int64_t& u) { u += static_cast<std::int64_t>(i); }, sum);
+        CTRFE_LAMBDA()(std::size_t i, std::int64_t & u) { u += static_cast<std::int64_t>(i); },
+        sum);
     EXPECT_EQ(sum, 4950);
   }
   double mx = 0.0;
   parallel_reduce(
       "prof_max", RangePolicy<Serial>(0, 10),
-      [](std::size_t i, double& u) {
+      CTRFE_LAMBDA()(std::size_t i, double& u) {
         if (i == 3) sleep_for_s(sleep_s);
         u = std::max(u, static_cast<double>(i));
       },
@@ -113,9 +118,9 @@ TEST_F(Profiling, ReduceLabelsAreRecorded) {
   EXPECT_TRUE(profiling::phase_records().empty());  // dispatches are kernels, not phases
 }
 
-TEST_F(Profiling, NestedDispatchesAreRecordedUnderTheirOwnLabel) {
-  parallel_for("prof_outer", RangePolicy<Serial>(0, 4), [](std::size_t) {
-    parallel_for("prof_inner", RangePolicy<Serial>(0, 2), [](std::size_t) {});
+TEST_F(Profiling, DispatchesFromAHostTaskAreRecordedUnderTheirOwnLabel) {
+  ctrfe::exec::host_parallel_for("prof_outer", 4, [](std::size_t) {
+    parallel_for("prof_inner", RangePolicy<Serial>(0, 2), CTRFE_LAMBDA()(std::size_t){});
   });
   const auto records = profiling::kernel_records();
   const auto outer = find(records, "prof_outer");
@@ -163,9 +168,11 @@ TEST_F(Profiling, ScopedRegionsNestWithSlash) {
 
 TEST_F(Profiling, RecordsAreSortedByDescendingTime) {
   // Alphabetical (map) order is the reverse of time order, so an unsorted table shows.
-  parallel_for("a_fast", RangePolicy<Serial>(0, 1), [](std::size_t) {});
-  parallel_for("b_mid", RangePolicy<Serial>(0, 1), [](std::size_t) { sleep_for_s(0.003); });
-  parallel_for("c_slow", RangePolicy<Serial>(0, 1), [](std::size_t) { sleep_for_s(0.010); });
+  parallel_for("a_fast", RangePolicy<Serial>(0, 1), CTRFE_LAMBDA()(std::size_t){});
+  parallel_for(
+      "b_mid", RangePolicy<Serial>(0, 1), CTRFE_LAMBDA()(std::size_t) { sleep_for_s(0.003); });
+  parallel_for(
+      "c_slow", RangePolicy<Serial>(0, 1), CTRFE_LAMBDA()(std::size_t) { sleep_for_s(0.010); });
   const auto kernels = profiling::kernel_records();
   ASSERT_EQ(kernels.size(), 3u);
   EXPECT_EQ(kernels[0].name, "c_slow");
@@ -202,7 +209,7 @@ TEST_F(Profiling, RecordFunctionsAccumulateExactly) {
 }
 
 TEST_F(Profiling, ResetEmptiesBothTables) {
-  parallel_for("prof_gone", RangePolicy<Serial>(0, 10), [](std::size_t) {});
+  parallel_for("prof_gone", RangePolicy<Serial>(0, 10), CTRFE_LAMBDA()(std::size_t){});
   { ScopedRegion r("phase_gone"); }
   ASSERT_FALSE(profiling::kernel_records().empty());
   ASSERT_FALSE(profiling::phase_records().empty());
@@ -210,7 +217,7 @@ TEST_F(Profiling, ResetEmptiesBothTables) {
   EXPECT_TRUE(profiling::kernel_records().empty());
   EXPECT_TRUE(profiling::phase_records().empty());
   // Counting starts again from zero after a reset.
-  parallel_for("prof_gone", RangePolicy<Serial>(0, 10), [](std::size_t) {});
+  parallel_for("prof_gone", RangePolicy<Serial>(0, 10), CTRFE_LAMBDA()(std::size_t){});
   const auto again = find(profiling::kernel_records(), "prof_gone");
   ASSERT_TRUE(again.has_value());
   EXPECT_EQ(again->calls, 1);

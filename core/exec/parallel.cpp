@@ -1,0 +1,27 @@
+// SPDX-License-Identifier: MIT
+#include "core/exec/parallel.hpp"
+
+#include <cstdio>
+#include <cstdlib>
+
+namespace ctrfe::exec {
+
+namespace {
+thread_local std::uint64_t t_dispatches = 0;
+}
+
+std::uint64_t dispatch_count() { return t_dispatches; }
+
+namespace detail {
+void count_dispatch() { ++t_dispatches; }
+
+void dispatch_in_kernel(const char* label) {
+  std::fprintf(stderr,
+               "ctrfe: dispatch '%s' from inside a kernel (a device kernel cannot launch one)\n",
+               label);
+  std::fflush(stderr);
+  std::abort();
+}
+}  // namespace detail
+
+}  // namespace ctrfe::exec
