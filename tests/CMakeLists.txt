@@ -12,7 +12,38 @@ function(ctrfe_add_test name)
 endfunction()
 
 ctrfe_add_test(test_exec SOURCES core/test_view.cpp core/test_parallel.cpp core/test_profiling.cpp
-               LIBS ctrfe_core)
+                                core/test_device_memory.cpp support/kernel_allocation_guard.cpp
+               LIBS ctrfe_exec)
+
+# Bounds checks are a compile-time switch: a program of its own, on the execution layer alone (the
+# View template compiled two ways in one program would break the one-definition rule).
+ctrfe_add_test(test_view_bounds SOURCES core/test_view_bounds.cpp LIBS ctrfe_exec)
+target_compile_definitions(test_view_bounds PRIVATE CTRFE_BOUNDS_CHECK=1)
+
+# Kernels that must not compile: each CASE of compile_fail/kernel_captures.cpp is a target outside
+# `all`, and its test builds it and passes when the compiler stops with the expected message.
+set(capture_cases
+    "1|a kernel captures only DeviceSpace Views and plain values"
+    "2|a kernel captures only DeviceSpace Views and plain values"
+    "3|a kernel captures only DeviceSpace Views and plain values"
+    "4|a kernel may not capture a HostSpace View"
+    "5|a dispatch takes a kernel written as CTRFE_LAMBDA"
+    "6|this[^ ]+ was not captured"
+    "7|[^A-Za-z_]a[^A-Za-z_ ]+ is not captured")
+foreach(entry IN LISTS capture_cases)
+  string(FIND "${entry}" "|" bar)
+  string(SUBSTRING "${entry}" 0 ${bar} case)
+  math(EXPR rest "${bar} + 1")
+  string(SUBSTRING "${entry}" ${rest} -1 expected)
+  set(target compile_fail_capture_${case})
+  add_executable(${target} EXCLUDE_FROM_ALL core/compile_fail/kernel_captures.cpp)
+  target_link_libraries(${target} PRIVATE ctrfe_exec)
+  target_compile_definitions(${target} PRIVATE CASE=${case})
+  add_test(NAME CompileFail.KernelCapture${case}
+           COMMAND ${CMAKE_COMMAND} --build ${PROJECT_BINARY_DIR} --target ${target})
+  set_tests_properties(CompileFail.KernelCapture${case} PROPERTIES
+                       PASS_REGULAR_EXPRESSION "${expected}" RESOURCE_LOCK build_tree TIMEOUT 300)
+endforeach()
 ctrfe_add_test(test_kinematic
                SOURCES kinematic/test_twist_bvp.cpp kinematic/test_closed_form.cpp
                        kinematic/test_thresholds.cpp kinematic/test_robots.cpp
@@ -33,6 +64,7 @@ ctrfe_add_test(test_mesh SOURCES mesh/test_tube_mesh.cpp LIBS ctrfe_core)
 ctrfe_add_test(test_solvers
                SOURCES solvers/test_krylov.cpp solvers/test_preconditioners.cpp
                        solvers/test_sparse_direct.cpp solvers/test_two_level.cpp
+                       solvers/test_checked_device_solvers.cpp support/kernel_allocation_guard.cpp
                LIBS ctrfe_core)
 ctrfe_add_test(test_shell SOURCES shell/test_mitc4.cpp shell/test_shell_system.cpp
                               shell/test_mitc6.cpp shell/test_rigid_tube.cpp shell/test_patch.cpp

@@ -4,7 +4,10 @@
 #include <omp.h>
 
 #include <cstdio>
+#include <memory>
 #include <stdexcept>
+#include <string>
+#include <utility>
 
 #include "core/exec/memory_space.hpp"
 #include "core/exec/view.hpp"
@@ -40,6 +43,11 @@ int concurrency() { return g_threads; }
 std::string backend_name() { return g_backend == Backend::serial ? "Serial" : "OpenMP"; }
 
 namespace detail {
+std::shared_ptr<const std::string> view_label(std::string label) {
+  if (in_kernel()) view_allocated_in_kernel(label.c_str());
+  return std::make_shared<const std::string>(std::move(label));
+}
+
 void out_of_bounds(const char* label, int dim, std::size_t index, std::size_t extent,
                    const std::source_location& where) {
   char what[256];

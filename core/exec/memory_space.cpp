@@ -75,11 +75,14 @@ void kernel_abort(const char* what, const char* file, unsigned line) {
 KernelScope::KernelScope() { ++t_kernel_depth; }
 KernelScope::~KernelScope() { --t_kernel_depth; }
 
+void view_allocated_in_kernel(const char* label) {
+  std::fprintf(stderr, "ctrfe: View '%s' allocated inside a kernel\n", label);
+  std::fflush(stderr);
+  std::abort();
+}
+
 Allocation allocate(std::size_t bytes, bool device, const char* label) {
-  if (in_kernel()) {
-    std::fprintf(stderr, "ctrfe: View '%s' allocated inside a kernel\n", label);
-    std::abort();
-  }
+  if (in_kernel()) view_allocated_in_kernel(label);
   if (!(device && checked_device())) {
     const std::size_t n = round_up(bytes == 0 ? 1 : bytes, kAlignment);
     void* p = std::aligned_alloc(kAlignment, n);

@@ -80,6 +80,8 @@ class KernelScope {
 bool in_kernel();
 
 namespace detail {
+/// Prints "ctrfe: View '<label>' allocated inside a kernel" and aborts.
+[[noreturn]] void view_allocated_in_kernel(const char* label);
 /// Prints "ctrfe: <what> at <file>:<line>" and aborts: the kernel-side error path (a kernel may
 /// not throw; a GPU kernel could not).
 [[noreturn]] void kernel_abort(const char* what, const char* file, unsigned line);

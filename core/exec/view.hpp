@@ -51,6 +51,10 @@ struct DataTypeTraits<D*> {
   static constexpr int rank = DataTypeTraits<D>::rank + 1;
 };
 
+/// The shared label of a new View; aborts first when called from a kernel body (kernels do not
+/// allocate), naming the View.
+std::shared_ptr<const std::string> view_label(std::string label);
+
 /// Prints "View '<label>': index i out of range [0, n) in dimension d at file:line" and aborts.
 [[noreturn]] void out_of_bounds(const char* label, int dim, std::size_t index, std::size_t extent,
                                 const std::source_location& where);
@@ -87,7 +91,7 @@ class View {
 
   /// Allocates n0 x n1 x n2 values, zero-initialised (as Kokkos does). Unused extents must be 0.
   explicit View(std::string label, std::size_t n0, std::size_t n1 = 0, std::size_t n2 = 0)
-      : label_(std::make_shared<const std::string>(std::move(label))),
+      : label_(detail::view_label(std::move(label))),
         extents_{n0, rank > 1 ? n1 : 1, rank > 2 ? n2 : 1} {
     if ((rank < 2 && n1 != 0) || (rank < 3 && n2 != 0))
       throw std::invalid_argument("View '" + *label_ + "': more extents than its rank");

@@ -1,0 +1,214 @@
+// SPDX-License-Identifier: MIT
+// The operators, preconditioners and Krylov solvers with their data in checked device memory
+// (memory_space.hpp): a host access to device data outside a dispatch or deep_copy would fault,
+// so a solve that finishes proves that these modules reach device data only through kernels and
+// mirrors, as a GPU build needs. Each solve is run twice, host memory and checked device, on two
+// threads: the answers must be bitwise equal (the same kernels in the same order), and the true
+// residual ||b - A x||, computed independently with Eigen on the host, must meet the solver's
+// tolerance (a factor 10 over it allows the recursive residual's drift, krylov.hpp).
+// The allocation guard (tests/support) is linked in: a kernel that allocates aborts the program.
+#include <gtest/gtest.h>
+
+#include <Eigen/Dense>
+#include <Eigen/SparseCore>
+#include <cstddef>
+#include <functional>
+#include <random>
+#include <vector>
+
+#include "core/exec/execution_space.hpp"
+#include "core/exec/view.hpp"
+#include "core/solvers/krylov.hpp"
+#include "core/solvers/linear_operator.hpp"
+#include "core/solvers/preconditioners.hpp"
+#include "core/solvers/two_level.hpp"
+#include "tests/core/backend_fixture.hpp"
+
+namespace {
+
+namespace exec = ctrfe::exec;
+namespace solvers = ctrfe::solvers;
+using solvers::CsrMatrix;
+using solvers::Vector;
+using Index = Eigen::Index;
+
+constexpr double kTolerance = 1e-10;
+
+/// A 2D diffusion operator on an m x m grid: a spring of stiffness 1 .. 3 on every grid edge and
+/// a small shift, so SPD, n = m^2.
+CsrMatrix grid_matrix(Index m) {
+  std::vector<Eigen::Triplet<double>> t;
+  const auto spring = [&t](int i, int j, double c) {  // c (x_i - x_j)^2 / 2
+    t.emplace_back(i, i, c);
+    t.emplace_back(j, j, c);
+    t.emplace_back(i, j, -c);
+    t.emplace_back(j, i, -c);
+  };
+  const auto id = [m](Index i, Index j) { return int(i * m + j); };
+  for (Index i = 0; i < m; ++i)
+    for (Index j = 0; j < m; ++j) {
+      const double c = 1.0 + 0.5 * double((i * 7 + j * 3) % 5);
+      t.emplace_back(id(i, j), id(i, j), 0.01);
+      if (i + 1 < m) spring(id(i, j), id(i + 1, j), c);
+      if (j + 1 < m) spring(id(i, j), id(i, j + 1), c);
+    }
+  CsrMatrix a(m * m, m * m);
+  a.setFromTriplets(t.begin(), t.end());
+  return a;
+}
+
+/// Piecewise-constant aggregates of `size` consecutive rows: a coarse space for TwoLevel.
+CsrMatrix aggregates(Index n, Index size) {
+  std::vector<Eigen::Triplet<double>> t;
+  for (Index i = 0; i < n; ++i) t.emplace_back(int(i), int(i / size), 1.0);
+  CsrMatrix p(n, (n + size - 1) / size);
+  p.setFromTriplets(t.begin(), t.end());
+  return p;
+}
+
+/// A device Vector holding `values`, written through its mirror.
+Vector device_vector(const Eigen::VectorXd& values, const char* label) {
+  Vector v(label, std::size_t(values.size()));
+  const auto h = exec::create_mirror_view(v);
+  for (Index i = 0; i < values.size(); ++i) h(std::size_t(i)) = values(i);
+  exec::deep_copy(v, h);
+  return v;
+}
+
+Eigen::VectorXd host_copy(const Vector& v) {
+  const auto h = exec::create_mirror_view(v);
+  exec::deep_copy(h, v);
+  return Eigen::Map<const Eigen::VectorXd>(h.data(), Index(h.size()));
+}
+
+/// One solve: builds the operator and preconditioner in the current memory mode, solves, returns
+/// x on the host.
+using Solve = std::function<Eigen::VectorXd(const CsrMatrix&, const Eigen::VectorXd&)>;
+
+struct Outcome {
+  Eigen::VectorXd host, checked;
+};
+
+class CheckedDeviceSolvers : public exec::test::ExecStateTest {
+ protected:
+  void SetUp() override {
+    ExecStateTest::SetUp();
+    a_ = grid_matrix(20);  // n = 400
+    std::mt19937_64 rng(7);
+    std::uniform_real_distribution<double> u(-1.0, 1.0);
+    b_ = Eigen::VectorXd::NullaryExpr(a_.rows(), [&] { return u(rng); });
+  }
+  Outcome both(const Solve& solve) {
+    Outcome o;
+    exec::initialize(2);
+    o.host = solve(a_, b_);
+    exec::initialize({.threads = 2, .checked_device = true});
+    o.checked = solve(a_, b_);
+    exec::initialize(2);
+    return o;
+  }
+  void expect_solved(const Outcome& o) {
+    ASSERT_EQ(o.host.size(), b_.size());
+    ASSERT_EQ(o.checked.size(), b_.size());
+    for (Index i = 0; i < b_.size(); ++i) ASSERT_EQ(o.checked(i), o.host(i)) << "row " << i;
+    const double r = (b_ - a_ * o.checked).norm();
+    EXPECT_LE(r, 10.0 * kTolerance * b_.norm());
+  }
+  CsrMatrix a_;
+  Eigen::VectorXd b_;
+};
+
+solvers::KrylovParameters parameters() {
+  return {.relative_tolerance = kTolerance, .max_iterations = 2000};
+}
+
+TEST_F(CheckedDeviceSolvers, CgWithJacobi) {
+  expect_solved(both([](const CsrMatrix& a, const Eigen::VectorXd& b) {
+    const solvers::CsrOperator<> op(a);
+    const solvers::Jacobi<> m(op.diagonal());
+    Vector x("x", op.size());
+    const auto r = solvers::Cg<>(parameters()).solve(op, m, device_vector(b, "b"), x);
+    EXPECT_TRUE(r.converged) << r.reason;
+    return host_copy(x);
+  }));
+}
+
+TEST_F(CheckedDeviceSolvers, MinresWithBlockJacobi) {
+  expect_solved(both([](const CsrMatrix& a, const Eigen::VectorXd& b) {
+    const solvers::CsrOperator<> op(a);
+    const solvers::BlockJacobi<> m(op.block_diagonal(4));
+    Vector x("x", op.size());
+    const auto r = solvers::Minres<>(parameters()).solve(op, m, device_vector(b, "b"), x);
+    EXPECT_TRUE(r.converged) << r.reason;
+    return host_copy(x);
+  }));
+}
+
+TEST_F(CheckedDeviceSolvers, GmresWithLuBlockJacobiOnADenseOperator) {
+  expect_solved(both([](const CsrMatrix& a, const Eigen::VectorXd& b) {
+    const solvers::DenseOperator<> op{Eigen::MatrixXd(a)};
+    const solvers::CsrOperator<> csr(a);
+    const solvers::BlockJacobi<> m(
+        csr.block_diagonal(5),
+        solvers::BlockJacobiParameters{.factorization = solvers::BlockFactorization::lu});
+    Vector x("x", op.size());
+    // A short restart: every live device allocation is re-protected per dispatch (a test
+    // mode's cost), and GMRES(m) holds m + 2 vectors.
+    solvers::KrylovParameters p = parameters();
+    p.restart = 15;
+    const auto r = solvers::Gmres<>(p).solve(op, m, device_vector(b, "b"), x);
+    EXPECT_TRUE(r.converged) << r.reason;
+    return host_copy(x);
+  }));
+}
+
+/// The variable blocks: rows [offsets[k], offsets[k+1]) of A, packed block after block.
+exec::View<double*> packed_blocks(const CsrMatrix& a, const std::vector<std::size_t>& offsets) {
+  exec::View<double*> values("values", solvers::packed_block_size(offsets));
+  const auto h = exec::create_mirror_view(values);
+  const Eigen::MatrixXd dense(a);
+  std::size_t at = 0;
+  for (std::size_t k = 0; k + 1 < offsets.size(); ++k) {
+    const auto s = Index(offsets[k + 1] - offsets[k]);
+    Eigen::Map<Eigen::MatrixXd>(h.data() + at, s, s) =
+        dense.block(Index(offsets[k]), Index(offsets[k]), s, s);
+    at += std::size_t(s * s);
+  }
+  exec::deep_copy(values, h);
+  return values;
+}
+
+TEST_F(CheckedDeviceSolvers, CgWithTwoLevelOverVariableBlocksInEveryStorage) {
+  for (const auto storage : {solvers::BlockStorage::factor, solvers::BlockStorage::factor_single,
+                             solvers::BlockStorage::inverse})
+    for (const auto form : {solvers::TwoLevelForm::balanced, solvers::TwoLevelForm::additive}) {
+      SCOPED_TRACE(int(storage) * 10 + int(form));
+      expect_solved(both([=](const CsrMatrix& a, const Eigen::VectorXd& b) {
+        const solvers::CsrOperator<> op(a);
+        std::vector<std::size_t> offsets{0};
+        for (std::size_t s = 7; offsets.back() < op.size(); s = s % 13 + 5)
+          offsets.push_back(std::min(op.size(), offsets.back() + s));
+        const solvers::VariableBlockJacobi<> smoother(offsets, packed_blocks(a, offsets), storage);
+        const CsrMatrix p = aggregates(a.rows(), 20);
+        solvers::TwoLevel<> m(smoother, p, a * p, form);
+        m.update(p, CsrMatrix(1.0 * (a * p)));  // the refill path: device gathers and A_c
+        Vector x("x", op.size());
+        const auto r = solvers::Cg<>(parameters()).solve(op, m, device_vector(b, "b"), x);
+        EXPECT_TRUE(r.converged) << r.reason;
+        return host_copy(x);
+      }));
+    }
+}
+
+TEST_F(CheckedDeviceSolvers, GalerkinProductMatchesTheSparseProduct) {
+  // galerkin_product applies the operator to P's columns through mirrors.
+  const CsrMatrix p = aggregates(a_.rows(), 25);
+  exec::initialize({.threads = 2, .checked_device = true});
+  const CsrMatrix ap = solvers::galerkin_product(solvers::CsrOperator<>(a_), p);
+  exec::initialize(2);
+  const Eigen::MatrixXd expected = Eigen::MatrixXd(a_ * p);
+  EXPECT_LE((Eigen::MatrixXd(ap) - expected).cwiseAbs().maxCoeff(),
+            1e-14 * expected.cwiseAbs().maxCoeff());
+}
+
+}  // namespace
