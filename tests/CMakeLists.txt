@@ -64,7 +64,8 @@ ctrfe_add_test(test_mesh SOURCES mesh/test_tube_mesh.cpp LIBS ctrfe_core)
 ctrfe_add_test(test_solvers
                SOURCES solvers/test_krylov.cpp solvers/test_preconditioners.cpp
                        solvers/test_sparse_direct.cpp solvers/test_two_level.cpp
-                       solvers/test_checked_device_solvers.cpp support/kernel_allocation_guard.cpp
+                       solvers/test_checked_device_solvers.cpp solvers/test_pipelined_cg.cpp
+                       support/kernel_allocation_guard.cpp
                LIBS ctrfe_core)
 ctrfe_add_test(test_shell SOURCES shell/test_mitc4.cpp shell/test_shell_system.cpp
                               shell/test_mitc6.cpp shell/test_rigid_tube.cpp shell/test_patch.cpp

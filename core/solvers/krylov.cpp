@@ -179,6 +179,105 @@ SolveResult Cg<S>::solve(const LinearOperator& a, const LinearOperator& m, const
 }
 
 // ---------------------------------------------------------------------------------------------
+// Pipelined CG (Ghysels & Vanroose 2014, Alg. 4)
+//   r_0 = b - A x_0, u_0 = M r_0, w_0 = A u_0
+//   i = 0, 1, ...: gamma_i = (r_i, u_i), delta = (w_i, u_i), m_i = M w_i, n_i = A m_i
+//     beta_i = gamma_i / gamma_{i-1}, alpha_i = gamma_i / (delta - beta_i gamma_i / alpha_{i-1})
+//     (i = 0: beta = 0, alpha = gamma / delta)
+//     z = n + beta z, q = m + beta q, s = w + beta s, p = u + beta p
+//     x += alpha p, r -= alpha s, u -= alpha q, w -= alpha z
+// The dots of step i + 1 are taken in the same pass as the updates of step i.
+
+template <class S>
+void PipelinedCg<S>::reserve(std::size_t n) {
+  if (r_.size() == n && r_.is_allocated()) return;
+  r_ = Vector("pcg::r", n);
+  u_ = Vector("pcg::u", n);
+  w_ = Vector("pcg::w", n);
+  m_ = Vector("pcg::m", n);
+  n_ = Vector("pcg::n", n);
+  p_ = Vector("pcg::p", n);
+  s_ = Vector("pcg::s", n);
+  q_ = Vector("pcg::q", n);
+  z_ = Vector("pcg::z", n);
+  ++workspace_allocations_;
+}
+
+template <class S>
+SolveResult PipelinedCg<S>::solve(const LinearOperator& a, const LinearOperator& m, const Vector& b,
+                                  const Vector& x) {
+  check_sizes(a, m, b, x, "PipelinedCg::solve");
+  const double b_norm = blas::norm2<S>(b);
+  if (b_norm == 0.0) return zero_rhs<S>(x, parameters_);
+  reserve(b.size());
+  SolveResult result;
+  Monitor monitor(parameters_, result, b_norm);
+  const Vector r = r_, u = u_, w = w_, mv = m_, nv = n_, p = p_, sv = s_, q = q_, z = z_;
+  const std::size_t n = b.size();
+
+  blas::residual<S>(a, b, x, r);  // r = b - A x
+  m.apply(r, u);                  // u = M r
+  a.apply(u, w);                  // w = A u
+  exec::Array<double, 3> dots;    // (r, u), (w, u), (r, r)
+  exec::parallel_reduce(
+      "pcg::dots", exec::RangePolicy<S>(0, n),
+      CTRFE_LAMBDA(r, u, w)(std::size_t i, exec::Array<double, 3> & acc) {
+        acc[0] += r(i) * u(i);
+        acc[1] += w(i) * u(i);
+        acc[2] += r(i) * r(i);
+      },
+      dots);
+  if (monitor.record(0, std::sqrt(dots[2]))) return result;
+  double gamma_old = 0.0, alpha_old = 0.0;
+  for (std::size_t k = 1;; ++k) {
+    if (monitor.out_of_iterations(k - 1)) return monitor.max_iterations_reached();
+    const double gamma = dots[0], delta = dots[1];
+    if (!std::isfinite(gamma)) return monitor.fail(non_finite("r.Mr", gamma, k - 1));
+    if (!(gamma > 0.0))
+      return monitor.fail("r.Mr = " + scientific(gamma) + " <= 0 at iteration " +
+                          std::to_string(k - 1) + ": the preconditioner is not positive definite");
+    m.apply(w, mv);   // m = M w
+    a.apply(mv, nv);  // n = A m
+    const bool first = k == 1;
+    const double beta = first ? 0.0 : gamma / gamma_old;
+    const double p_ap = first ? delta : delta - beta * gamma / alpha_old;  // (p, A p)
+    if (!std::isfinite(p_ap)) return monitor.fail(non_finite("p.Ap", p_ap, k));
+    if (!(p_ap > 0.0))
+      return monitor.fail("p.Ap = " + scientific(p_ap) + " <= 0 at iteration " + std::to_string(k) +
+                          ": the operator is not positive definite (use Minres or Gmres)");
+    const double alpha = gamma / p_ap;
+    exec::parallel_reduce(
+        "pcg::update", exec::RangePolicy<S>(0, n),
+        CTRFE_LAMBDA(first, alpha, beta, x, r, u, w, mv, nv, p, sv, q, z)(
+            std::size_t i, exec::Array<double, 3> & acc) {
+          // The previous directions are not read on the first step (they hold stale values).
+          const double zi = first ? nv(i) : nv(i) + beta * z(i);
+          const double qi = first ? mv(i) : mv(i) + beta * q(i);
+          const double si = first ? w(i) : w(i) + beta * sv(i);
+          const double pi = first ? u(i) : u(i) + beta * p(i);
+          z(i) = zi;
+          q(i) = qi;
+          sv(i) = si;
+          p(i) = pi;
+          x(i) += alpha * pi;
+          const double ri = r(i) - alpha * si;
+          const double ui = u(i) - alpha * qi;
+          const double wi = w(i) - alpha * zi;
+          r(i) = ri;
+          u(i) = ui;
+          w(i) = wi;
+          acc[0] += ri * ui;
+          acc[1] += wi * ui;
+          acc[2] += ri * ri;
+        },
+        dots);
+    gamma_old = gamma;
+    alpha_old = alpha;
+    if (monitor.record(k, std::sqrt(dots[2]))) return result;
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
 // MINRES (Paige & Saunders 1975; the variables of Saunders' minres.m; Choi 2006, ch. 2)
 //
 // Preconditioned Lanczos on A with the M inner product. With u_k the unpreconditioned Lanczos
@@ -425,6 +524,9 @@ SolveResult Gmres<S>::solve(const LinearOperator& a, const LinearOperator& m, co
 template class Cg<exec::Serial>;
 template class Cg<exec::OpenMP>;
 template class Cg<exec::DefaultExecutionSpace>;
+template class PipelinedCg<exec::Serial>;
+template class PipelinedCg<exec::OpenMP>;
+template class PipelinedCg<exec::DefaultExecutionSpace>;
 template class Minres<exec::Serial>;
 template class Minres<exec::OpenMP>;
 template class Minres<exec::DefaultExecutionSpace>;

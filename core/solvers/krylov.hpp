@@ -201,6 +201,44 @@ class Cg {
   std::size_t workspace_allocations_ = 0;
 };
 
+/// Pipelined preconditioned CG (Ghysels & Vanroose, "Hiding global synchronization latency in
+/// the preconditioned Conjugate Gradient algorithm", Parallel Computing 40(7), 2014, Alg. 4):
+/// the same Krylov iterates as Cg in exact arithmetic, rearranged so that one iteration is three
+/// dispatches with one-dispatch A and M: M w, A m, and one fused pass that updates all eight
+/// vectors and reduces (r, u), (w, u) and (r, r) together — Cg needs 6 of its own plus A and M.
+/// It carries the auxiliary recurrences s = A p, q = M s, z = A q, u = M r and w = A u.
+///
+/// Stability: in floating point those extra recurrences let the recursive residual drift further
+/// from b - A x than Cg's, so the attainable accuracy is lower (Cools, Yetkin, Agullo, Giraud,
+/// Vanroose, SIAM J. Matrix Anal. Appl. 39(1), 2018: the gap grows with the iteration count and
+/// the condition number; residual replacement restores it). For Newton's inexact solves
+/// (relative tolerances 1e-6 .. 1e-8) it is harmless; for reference solutions use Cg. The tests
+/// check the true residual of its answers.
+///
+/// Requires A and M SPD; reports (p, A p) <= 0 and (r, M r) <= 0 as Cg does. Workspace 9 vectors.
+template <class ExecSpace = exec::DefaultExecutionSpace>
+class PipelinedCg {
+ public:
+  PipelinedCg() = default;
+  explicit PipelinedCg(const KrylovParameters& parameters) : parameters_(parameters) {}
+
+  /// Solves A x = b with preconditioner M. Parameters and return as Cg::solve.
+  SolveResult solve(const LinearOperator& a, const LinearOperator& m, const Vector& b,
+                    const Vector& x);
+
+  KrylovParameters& parameters() { return parameters_; }
+  const KrylovParameters& parameters() const { return parameters_; }
+  std::size_t workspace_allocations() const { return workspace_allocations_; }
+
+ private:
+  void reserve(std::size_t n);
+
+  KrylovParameters parameters_;
+  // r residual, u = M r, w = A u, m = M w, n = A m; p direction, s = A p, q = M s, z = A q.
+  Vector r_, u_, w_, m_, n_, p_, s_, q_, z_;
+  std::size_t workspace_allocations_ = 0;
+};
+
 /// MINRES (Paige & Saunders, SIAM J. Numer. Anal. 12(4), 1975) with an SPD preconditioner, in the
 /// recurrences and variable names of Saunders' reference minres.m (which SciPy's minres also
 /// follows); see S.-C. T. Choi, "Iterative methods for singular linear equations and
@@ -289,6 +327,9 @@ class Gmres {
 extern template class Cg<exec::Serial>;
 extern template class Cg<exec::OpenMP>;
 extern template class Cg<exec::DefaultExecutionSpace>;
+extern template class PipelinedCg<exec::Serial>;
+extern template class PipelinedCg<exec::OpenMP>;
+extern template class PipelinedCg<exec::DefaultExecutionSpace>;
 extern template class Minres<exec::Serial>;
 extern template class Minres<exec::OpenMP>;
 extern template class Minres<exec::DefaultExecutionSpace>;

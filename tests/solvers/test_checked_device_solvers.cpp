@@ -133,6 +133,17 @@ TEST_F(CheckedDeviceSolvers, CgWithJacobi) {
   }));
 }
 
+TEST_F(CheckedDeviceSolvers, PipelinedCgWithBlockJacobi) {
+  expect_solved(both([](const CsrMatrix& a, const Eigen::VectorXd& b) {
+    const solvers::CsrOperator<> op(a);
+    const solvers::BlockJacobi<> m(op.block_diagonal(4));
+    Vector x("x", op.size());
+    const auto r = solvers::PipelinedCg<>(parameters()).solve(op, m, device_vector(b, "b"), x);
+    EXPECT_TRUE(r.converged) << r.reason;
+    return host_copy(x);
+  }));
+}
+
 TEST_F(CheckedDeviceSolvers, MinresWithBlockJacobi) {
   expect_solved(both([](const CsrMatrix& a, const Eigen::VectorXd& b) {
     const solvers::CsrOperator<> op(a);

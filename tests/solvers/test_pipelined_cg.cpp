@@ -1,0 +1,134 @@
+// SPDX-License-Identifier: MIT
+// Pipelined CG (krylov.hpp): it converges where Cg does, to the same tolerance in the true
+// residual, and one iteration is exactly three dispatches (M w, A m and the fused update) when A
+// and M are one dispatch each — counted with exec::dispatch_count(), not timed.
+#include <gtest/gtest.h>
+
+#include <Eigen/SparseCore>
+#include <cstddef>
+#include <cstdint>
+#include <random>
+#include <vector>
+
+#include "core/exec/execution_space.hpp"
+#include "core/exec/parallel.hpp"
+#include "core/exec/view.hpp"
+#include "core/solvers/krylov.hpp"
+#include "core/solvers/linear_operator.hpp"
+#include "core/solvers/preconditioners.hpp"
+#include "tests/core/backend_fixture.hpp"
+
+namespace {
+
+namespace exec = ctrfe::exec;
+namespace solvers = ctrfe::solvers;
+using solvers::CsrMatrix;
+using solvers::Vector;
+using Index = Eigen::Index;
+
+/// A 1D chain of springs of stiffness 1 .. 2 with couplings at distance 2 and a shift 1e-3:
+/// SPD with a condition number near 4e3 at n = 600, so CG needs some hundred iterations.
+CsrMatrix chain(Index n) {
+  std::vector<Eigen::Triplet<double>> t;
+  const auto spring = [&t](int i, int j, double c) {
+    t.emplace_back(i, i, c);
+    t.emplace_back(j, j, c);
+    t.emplace_back(i, j, -c);
+    t.emplace_back(j, i, -c);
+  };
+  for (int i = 0; i < int(n); ++i) {
+    t.emplace_back(i, i, 1e-3);
+    if (i + 1 < n) spring(i, i + 1, 1.0 + double(i % 7) / 7.0);
+    if (i + 2 < n) spring(i, i + 2, 0.1);
+  }
+  CsrMatrix a(n, n);
+  a.setFromTriplets(t.begin(), t.end());
+  return a;
+}
+
+Vector random_vector(std::size_t n, unsigned seed) {
+  Vector v("b", n);
+  const auto h = exec::create_mirror_view(v);
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (std::size_t i = 0; i < n; ++i) h(i) = u(rng);
+  exec::deep_copy(v, h);
+  return v;
+}
+
+Eigen::VectorXd host(const Vector& v) {
+  const auto h = exec::create_mirror_view(v);
+  exec::deep_copy(h, v);
+  return Eigen::Map<const Eigen::VectorXd>(h.data(), Index(h.size()));
+}
+
+class PipelinedCgTest : public exec::test::ExecStateTest {
+ protected:
+  void SetUp() override {
+    ExecStateTest::SetUp();
+    exec::initialize(2);
+  }
+};
+
+TEST_F(PipelinedCgTest, ConvergesWhereCgDoesInTheTrueResidual) {
+  const CsrMatrix a = chain(600);
+  const solvers::CsrOperator<> op(a);
+  const solvers::BlockJacobi<> m(op.block_diagonal(3));
+  const Vector b = random_vector(op.size(), 3);
+  for (const double tol : {1e-6, 1e-8, 1e-10}) {
+    SCOPED_TRACE(tol);
+    const solvers::KrylovParameters p{.relative_tolerance = tol, .max_iterations = 5000};
+    Vector x_cg("x_cg", op.size()), x_p("x_p", op.size());
+    const auto cg = solvers::Cg<>(p).solve(op, m, b, x_cg);
+    const auto pc = solvers::PipelinedCg<>(p).solve(op, m, b, x_p);
+    ASSERT_TRUE(cg.converged) << cg.reason;
+    ASSERT_TRUE(pc.converged) << pc.reason;
+    const Eigen::VectorXd bh = host(b);
+    // The recursive residual drifts from the true one (krylov.hpp): a factor 10 over the
+    // tolerance allows it at these iteration counts.
+    EXPECT_LE((bh - a * host(x_p)).norm(), 10.0 * tol * bh.norm());
+    EXPECT_LE((bh - a * host(x_cg)).norm(), 10.0 * tol * bh.norm());
+    // The same Krylov iterates in exact arithmetic: the counts differ by rounding only (Ghysels
+    // & Vanroose report the same counts to within a few percent on their test matrices).
+    EXPECT_LE(pc.iterations, cg.iterations + cg.iterations / 20 + 2);
+    EXPECT_GE(pc.iterations + pc.iterations / 20 + 2, cg.iterations);
+  }
+}
+
+TEST_F(PipelinedCgTest, OneIterationIsThreeDispatches) {
+  const CsrMatrix a = chain(600);
+  const solvers::CsrOperator<> op(a);                    // apply: one dispatch
+  const solvers::BlockJacobi<> m(op.block_diagonal(3));  // apply: one dispatch
+  const Vector b = random_vector(op.size(), 5);
+  const solvers::KrylovParameters p{.relative_tolerance = 1e-8, .max_iterations = 5000};
+  Vector x("x", op.size());
+  solvers::PipelinedCg<> pcg(p);
+  const std::uint64_t before = exec::dispatch_count();
+  const auto r = pcg.solve(op, m, b, x);
+  const std::uint64_t used = exec::dispatch_count() - before;
+  ASSERT_TRUE(r.converged) << r.reason;
+  ASSERT_GT(r.iterations, 50u);
+  // Set-up: ||b||, A x and b - A x, M r, A u, the three dots = 6.
+  EXPECT_EQ(used, 6 + 3 * r.iterations);
+
+  // Cg on the same system, for comparison: A, M and 6 of its own per iteration.
+  Vector x_cg("x_cg", op.size());
+  const std::uint64_t cg_before = exec::dispatch_count();
+  const auto rc = solvers::Cg<>(p).solve(op, m, b, x_cg);
+  const std::uint64_t cg_used = exec::dispatch_count() - cg_before;
+  ASSERT_TRUE(rc.converged);
+  EXPECT_GE(cg_used, 8 * rc.iterations);
+}
+
+TEST_F(PipelinedCgTest, ReportsAnIndefiniteOperator) {
+  CsrMatrix a = chain(50);
+  a.coeffRef(10, 10) = -5.0;
+  const solvers::CsrOperator<> op(a);
+  const solvers::IdentityOperator<> m(op.size());
+  Vector x("x", op.size());
+  const auto r = solvers::PipelinedCg<>().solve(op, m, random_vector(op.size(), 9), x);
+  EXPECT_FALSE(r.converged);
+  EXPECT_NE(r.reason.find("not positive definite"), std::string::npos) << r.reason;
+}
+
+}  // namespace
