@@ -101,46 +101,61 @@ bool ShellDynamics::predict(const Snapshot& start, double t_previous, const Vect
   const RigidMotion mt = prescribed_.front().motion(t);
   const Eigen::Matrix3d q = mt.rotation * mp.rotation.transpose();
   const std::size_t nn = shell_.nodes();
-  std::vector<Eigen::Vector3d> x0(nn), v0(nn), v1(nn), v2(nn);
-  restore(start);
-  for (std::size_t n = 0; n < nn; ++n) {
-    x0[n] = shell_.position(n);
-    v0[n] = shell_.director(n);
-    v1[n] = shell_.frame_v1(n);
-    v2[n] = shell_.frame_v2(n);
+  if (start_x_.extent(0) != nn) {
+    start_x_ = exec::View<double**>("shell_dynamics::start_x", nn, 3);
+    start_v_ = exec::View<double**>("shell_dynamics::start_v", nn, 3);
+    start_v1_ = exec::View<double**>("shell_dynamics::start_v1", nn, 3);
+    start_v2_ = exec::View<double**>("shell_dynamics::start_v2", nn, 3);
   }
   restore(start);
+  exec::deep_copy(start_x_, shell_.positions());
+  exec::deep_copy(start_v_, shell_.directors());
+  exec::deep_copy(start_v1_, shell_.frames_v1());
+  exec::deep_copy(start_v2_, shell_.frames_v2());
+  restore(start);
   shell_.update(du_previous);
-  exec::host_parallel_for("shell_dynamics::predict", nn, [&](std::size_t n) {
-    const Eigen::Vector3d x =
-        q * (shell_.position(n) - mp.centre - mp.shift) + mt.centre + mt.shift;
-    const Eigen::Vector3d target = q * shell_.director(n);
-    // The in-plane rotation vector psi with exp([psi]x) V_start = target: about V_start x target.
-    const Eigen::Vector3d axis = v0[n].cross(target);
-    const double sin_angle = axis.norm(), cos_angle = v0[n].dot(target);
-    const Eigen::Vector3d psi =
-        sin_angle > 0.0 ? (std::atan2(sin_angle, cos_angle) / sin_angle) * axis : axis;
-    const double rates[5] = {x.x() - x0[n].x(), x.y() - x0[n].y(), x.z() - x0[n].z(),
-                             psi.dot(v1[n]), psi.dot(v2[n])};
-    for (std::size_t d = 0; d < 5; ++d)
-      if (!shell_.is_fixed(5 * n + d)) du(5 * n + d) = rates[d];
-  });
+  const exec::View<double**> x0 = start_x_, v0 = start_v_, v1 = start_v1_, v2 = start_v2_;
+  const exec::View<double**> xs = shell_.positions(), vs = shell_.directors();
+  const exec::View<char*> fixed = shell_.fixed_mask();
+  const Eigen::Vector3d pc = mp.centre, ps = mp.shift, tc = mt.centre, ts = mt.shift;
+  exec::parallel_for(
+      "shell_dynamics::predict", nn,
+      CTRFE_LAMBDA(x0, v0, v1, v2, xs, vs, fixed, q, pc, ps, tc, ts, du)(std::size_t n) {
+        const auto at = [](const exec::View<double**>& w, std::size_t i) {
+          return Eigen::Vector3d(w(i, 0), w(i, 1), w(i, 2));
+        };
+        const Eigen::Vector3d x = q * (at(xs, n) - pc - ps) + tc + ts;
+        const Eigen::Vector3d target = q * at(vs, n);
+        // The in-plane rotation vector psi with exp([psi]x) V_start = target: about V_start x
+        // target.
+        const Eigen::Vector3d start_v = at(v0, n), start_x = at(x0, n);
+        const Eigen::Vector3d axis = start_v.cross(target);
+        const double sin_angle = axis.norm(), cos_angle = start_v.dot(target);
+        const Eigen::Vector3d psi =
+            sin_angle > 0.0 ? (std::atan2(sin_angle, cos_angle) / sin_angle) * axis : axis;
+        const double rates[5] = {x.x() - start_x.x(), x.y() - start_x.y(), x.z() - start_x.z(),
+                                 psi.dot(at(v1, n)), psi.dot(at(v2, n))};
+        for (std::size_t d = 0; d < 5; ++d)
+          if (!fixed(5 * n + d)) du(5 * n + d) = rates[d];
+      });
   return true;
 }
 
 void ShellDynamics::transport(const Vector& du, const Vector& v, const Vector& a) {
   if (transport_ == RotationTransport::frame) return;
-  exec::host_parallel_for("shell_dynamics::transport", shell_.nodes(), [&](std::size_t n) {
-    const std::size_t i = 5 * n + 3;
-    if (shell_.is_fixed(i) && shell_.is_fixed(i + 1)) return;
-    const double theta[2] = {du(i), du(i + 1)};
-    double vn[2] = {v(i), v(i + 1)}, an[2] = {a(i), a(i + 1)};
-    transport_rotation_rates(theta, vn, an);
-    v(i) = vn[0];
-    v(i + 1) = vn[1];
-    a(i) = an[0];
-    a(i + 1) = an[1];
-  });
+  const exec::View<char*> fixed = shell_.fixed_mask();
+  exec::parallel_for(
+      "shell_dynamics::transport", shell_.nodes(), CTRFE_LAMBDA(fixed, du, v, a)(std::size_t n) {
+        const std::size_t i = 5 * n + 3;
+        if (fixed(i) && fixed(i + 1)) return;
+        const double theta[2] = {du(i), du(i + 1)};
+        double vn[2] = {v(i), v(i + 1)}, an[2] = {a(i), a(i + 1)};
+        transport_rotation_rates(theta, vn, an);
+        v(i) = vn[0];
+        v(i + 1) = vn[1];
+        a(i) = an[0];
+        a(i + 1) = an[1];
+      });
 }
 
 bool ShellDynamics::evaluate(bool with_tangent) {

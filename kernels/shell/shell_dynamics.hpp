@@ -143,6 +143,8 @@ class ShellDynamics final : public dynamics::SecondOrderSystem {
   std::unique_ptr<RodTwoLevelPreconditioner> rod_;
   dynamics::SparseMatrix mass_matrix_;  // assembled once if the mass is constant
   dynamics::SparseMatrix shift_;        // c_M M of the last request
+  // predict()'s copy of the step-start state (node, xyz), allocated at its first call.
+  exec::View<double**> start_x_, start_v_, start_v1_, start_v2_;
 };
 
 /// The transport of one node's rotational rates (RotationTransport::tangent_map): theta, v, a

@@ -33,6 +33,7 @@ struct Nodes {
 };
 
 struct Material {
+  static constexpr bool kernel_value = true;  // plain values: a kernel may capture it
   double youngs_modulus = 0.0;
   double poisson_ratio = 0.0;
   double shear_correction = 5.0 / 6.0;

@@ -141,6 +141,20 @@ struct Tangent {
 };
 Tangent tangent(const ShellSystem& s, std::size_t n) { return {-s.frame_v2(n), s.frame_v1(n)}; }
 
+/// The same from the frames' Views, in a kernel.
+Tangent tangent(const exec::View<double**>& v1, const exec::View<double**>& v2, std::size_t n) {
+  return {Vec3(-v2(n, 0), -v2(n, 1), -v2(n, 2)), Vec3(v1(n, 0), v1(n, 1), v1(n, 2))};
+}
+
+template <class T>
+exec::View<T*> upload(const std::vector<T>& host, const char* label) {
+  exec::View<T*> v(label, host.size());
+  const auto h = exec::create_mirror_view(v);
+  std::copy(host.begin(), host.end(), h.data());
+  exec::deep_copy(v, h);
+  return v;
+}
+
 }  // namespace
 
 const char* to_string(MassKind kind) {
@@ -220,36 +234,50 @@ ShellMass::ShellMass(exec::View<double**> x0, exec::View<double**> director0,
         dt_[i] += em[e].d[l][k];
         c_[i] += em[e].c[k][l];
       }
+  device_ = {upload(row_ptr_, "shell_mass::row_ptr"),
+             upload(col_, "shell_mass::col"),
+             upload(m_, "shell_mass::m"),
+             upload(d_, "shell_mass::d"),
+             upload(dt_, "shell_mass::dt"),
+             upload(c_, "shell_mass::c"),
+             upload(lumped_mass_, "shell_mass::lumped"),
+             upload(lumped_rotary_, "shell_mass::lumped_rotary")};
 }
 
 void ShellMass::apply(const ShellSystem& system, const Vector& x, const Vector& y) const {
   const std::size_t nn = nodes();
   if (kind_ == MassKind::lumped) {
-    exec::host_parallel_for("shell_mass::apply_lumped", nn, [&](std::size_t n) {
-      for (std::size_t d = 0; d < 3; ++d) y(5 * n + d) = lumped_mass_[n] * x(5 * n + d);
-      for (std::size_t d = 3; d < 5; ++d) y(5 * n + d) = lumped_rotary_[n] * x(5 * n + d);
-    });
+    const exec::View<double*> mass = device_.lumped_mass, rotary = device_.lumped_rotary;
+    exec::parallel_for(
+        "shell_mass::apply_lumped", nn, CTRFE_LAMBDA(mass, rotary, x, y)(std::size_t n) {
+          for (std::size_t d = 0; d < 3; ++d) y(5 * n + d) = mass(n) * x(5 * n + d);
+          for (std::size_t d = 3; d < 5; ++d) y(5 * n + d) = rotary(n) * x(5 * n + d);
+        });
     return;
   }
-  // The spatial director rates w_l = P_l theta_l first, then one gather per node.
-  std::vector<Vec3> w(nn);
-  std::vector<Tangent> p(nn);
-  exec::host_parallel_for("shell_mass::director_rates", nn, [&](std::size_t n) {
-    p[n] = tangent(system, n);
-    w[n] = x(5 * n + 3) * p[n].p0 + x(5 * n + 4) * p[n].p1;
-  });
-  exec::host_parallel_for("shell_mass::apply", nn, [&](std::size_t k) {
-    Vec3 yu = Vec3::Zero(), z = Vec3::Zero();
-    for (std::size_t i = row_ptr_[k]; i < row_ptr_[k + 1]; ++i) {
-      const auto l = static_cast<std::size_t>(col_[i]);
-      const Vec3 ul(x(5 * l), x(5 * l + 1), x(5 * l + 2));
-      yu += m_[i] * ul + d_[i] * w[l];
-      z += dt_[i] * ul + c_[i] * w[l];
-    }
-    for (std::size_t d = 0; d < 3; ++d) y(5 * k + d) = yu(long(d));
-    y(5 * k + 3) = p[k].p0.dot(z);
-    y(5 * k + 4) = p[k].p1.dot(z);
-  });
+  // One gather per node; the spatial director rate w_l = P_l theta_l of each neighbour is formed
+  // where it is read (6 flops per entry, instead of a second pass and an n-vector of them).
+  const exec::View<std::size_t*> row_ptr = device_.row_ptr;
+  const exec::View<int*> col = device_.col;
+  const exec::View<double*> m = device_.m, d = device_.d, dt = device_.dt, c = device_.c;
+  const exec::View<double**> v1 = system.frames_v1(), v2 = system.frames_v2();
+  exec::parallel_for(
+      "shell_mass::apply", nn,
+      CTRFE_LAMBDA(row_ptr, col, m, d, dt, c, v1, v2, x, y)(std::size_t k) {
+        Vec3 yu = Vec3::Zero(), z = Vec3::Zero();
+        for (std::size_t i = row_ptr(k); i < row_ptr(k + 1); ++i) {
+          const auto l = static_cast<std::size_t>(col(i));
+          const Tangent pl = tangent(v1, v2, l);
+          const Vec3 wl = x(5 * l + 3) * pl.p0 + x(5 * l + 4) * pl.p1;
+          const Vec3 ul(x(5 * l), x(5 * l + 1), x(5 * l + 2));
+          yu += m(i) * ul + d(i) * wl;
+          z += dt(i) * ul + c(i) * wl;
+        }
+        const Tangent pk = tangent(v1, v2, k);
+        for (std::size_t q = 0; q < 3; ++q) y(5 * k + q) = yu(long(q));
+        y(5 * k + 3) = pk.p0.dot(z);
+        y(5 * k + 4) = pk.p1.dot(z);
+      });
 }
 
 Eigen::SparseMatrix<double> ShellMass::assemble(const ShellSystem& system) const {
@@ -291,26 +319,33 @@ Eigen::SparseMatrix<double> ShellMass::assemble(const ShellSystem& system) const
 exec::View<double***> ShellMass::block_diagonal(const ShellSystem& system) const {
   const std::size_t nn = nodes();
   exec::View<double***> B("shell_mass::block_diagonal", nn, 5, 5);
-  exec::host_parallel_for("shell_mass::block_diagonal", nn, [&](std::size_t k) {
-    if (kind_ == MassKind::lumped) {
-      for (std::size_t d = 0; d < 5; ++d) B(k, d, d) = d < 3 ? lumped_mass_[k] : lumped_rotary_[k];
-      return;
-    }
-    const auto b = col_.begin() + static_cast<long>(row_ptr_[k]);
-    const auto e = col_.begin() + static_cast<long>(row_ptr_[k + 1]);
-    const auto i = static_cast<std::size_t>(std::lower_bound(b, e, int(k)) - col_.begin());
-    const Tangent p = tangent(system, k);
-    const Vec3 pk[2] = {p.p0, p.p1};
-    for (std::size_t a = 0; a < 3; ++a) {
-      B(k, a, a) = m_[i];
-      for (std::size_t c = 0; c < 2; ++c) {
-        B(k, a, 3 + c) = d_[i] * pk[c](long(a));
-        B(k, 3 + c, a) = dt_[i] * pk[c](long(a));
-      }
-    }
-    // P_k^T P_k = I_2: the frame drops out of the nodal rotary block.
-    B(k, 3, 3) = B(k, 4, 4) = c_[i];
-  });
+  const bool lumped = kind_ == MassKind::lumped;
+  const exec::View<double*> mass = device_.lumped_mass, rotary = device_.lumped_rotary;
+  const exec::View<std::size_t*> row_ptr = device_.row_ptr;
+  const exec::View<int*> col = device_.col;
+  const exec::View<double*> m = device_.m, d = device_.d, dt = device_.dt, c = device_.c;
+  const exec::View<double**> v1 = system.frames_v1(), v2 = system.frames_v2();
+  exec::parallel_for(
+      "shell_mass::block_diagonal", nn,
+      CTRFE_LAMBDA(lumped, mass, rotary, row_ptr, col, m, d, dt, c, v1, v2, B)(std::size_t k) {
+        if (lumped) {
+          for (std::size_t q = 0; q < 5; ++q) B(k, q, q) = q < 3 ? mass(k) : rotary(k);
+          return;
+        }
+        std::size_t i = row_ptr(k);  // the diagonal entry of the sorted row
+        while (i + 1 < row_ptr(k + 1) && col(i) < int(k)) ++i;
+        const Tangent p = tangent(v1, v2, k);
+        const Vec3 pk[2] = {p.p0, p.p1};
+        for (std::size_t a = 0; a < 3; ++a) {
+          B(k, a, a) = m(i);
+          for (std::size_t q = 0; q < 2; ++q) {
+            B(k, a, 3 + q) = d(i) * pk[q](long(a));
+            B(k, 3 + q, a) = dt(i) * pk[q](long(a));
+          }
+        }
+        // P_k^T P_k = I_2: the frame drops out of the nodal rotary block.
+        B(k, 3, 3) = B(k, 4, 4) = c(i);
+      });
   return B;
 }
 
@@ -318,7 +353,9 @@ double ShellMass::kinetic_energy(const ShellSystem& system, const Vector& v) con
   Vector mv("shell_mass::mv", dofs());
   apply(system, v, mv);
   double s = 0.0;
-  for (std::size_t i = 0; i < dofs(); ++i) s += v(i) * mv(i);
+  exec::parallel_reduce(
+      "shell_mass::energy", exec::RangePolicy<>(0, dofs()),
+      CTRFE_LAMBDA(v, mv)(std::size_t i, double& acc) { acc += v(i) * mv(i); }, s);
   return 0.5 * s;
 }
 

@@ -132,6 +132,12 @@ class ShellMass {
   std::vector<std::size_t> row_ptr_;
   std::vector<int> col_;
   std::vector<double> m_, d_, dt_, c_;
+  // The same on the device, for apply and block_diagonal.
+  struct Device {
+    exec::View<std::size_t*> row_ptr;
+    exec::View<int*> col;
+    exec::View<double*> m, d, dt, c, lumped_mass, lumped_rotary;
+  } device_;
 };
 
 }  // namespace ctrfe::kernels

@@ -98,6 +98,59 @@ std::vector<std::vector<int>> colour_elements(const exec::View<int**>& conn, std
   return out;
 }
 
+/// Node data of element e as the element kernels read it: the current state (x, V, V1, V2, a).
+/// Copied as whole vectors, not component by component: the kernel reads them back as vectors,
+/// and a vector load of separately stored components is not forwarded from the store buffer
+/// (measured: locate() went from 8.5% to 3.3% of the tangent's samples).
+template <int N>
+shell::Nodes<N> gather_current(const exec::View<int**>& conn, const exec::View<double**>& x,
+                               const exec::View<double**>& v, const exec::View<double**>& v1,
+                               const exec::View<double**>& v2, const exec::View<double*>& a,
+                               std::size_t e) {
+  const auto vec = [](const exec::View<double**>& w, std::size_t i) {
+    return Eigen::Map<const Vec3>(&w(i, 0));
+  };
+  shell::Nodes<N> nd;
+  for (int k = 0; k < N; ++k) {
+    const auto i = static_cast<std::size_t>(conn(e, static_cast<std::size_t>(k)));
+    nd.x[k] = vec(x, i);
+    nd.V[k] = vec(v, i);
+    nd.V1[k] = vec(v1, i);
+    nd.V2[k] = vec(v2, i);
+    nd.a[k] = a(i);
+  }
+  return nd;
+}
+
+/// The kernel's view (a shell::ReferenceView) of element e's stored reference.
+template <class RefView>
+RefView reference_view(const exec::View<double***>& ref_d, const exec::View<double***>& metric,
+                       const exec::View<double**>& tied, std::size_t e) {
+  return {&ref_d(e, 0, 0), &metric(e, 0, 0), &tied(e, 0)};
+}
+
+/// The flat element list of a colouring and where each colour starts.
+exec::View<int*> flatten(const std::vector<std::vector<int>>& colours,
+                         std::vector<std::size_t>& offsets) {
+  offsets.assign(1, 0);
+  for (const auto& c : colours) offsets.push_back(offsets.back() + c.size());
+  exec::View<int*> flat("shell::colour_elements", offsets.back());
+  const auto h = exec::create_mirror_view(flat);
+  std::size_t at = 0;
+  for (const auto& c : colours)
+    for (int e : c) h(at++) = e;
+  exec::deep_copy(flat, h);
+  return flat;
+}
+
+exec::View<int*> upload(const std::vector<int>& host, const char* label) {
+  exec::View<int*> v(label, host.size());
+  const auto h = exec::create_mirror_view(v);
+  std::copy(host.begin(), host.end(), h.data());
+  exec::deep_copy(v, h);
+  return v;
+}
+
 }  // namespace
 
 ShellSystem::ShellSystem(exec::View<double**> x0, exec::View<double**> director0,
@@ -123,11 +176,13 @@ ShellSystem::ShellSystem(exec::View<double**> x0, exec::View<double**> director0
     set_row(v2_, i, e2);
     set_row(d0_, i, d);
   }
-  fixed_.assign(dofs(), 0);
+  fixed_ = exec::View<char*>("shell::fixed", dofs());
+  fixed_host_ = exec::create_mirror_view(fixed_);
   const std::size_t ne = dofs_per_element();
   fe_ = exec::View<double**>("shell::element_force", elements(), ne);
   ke_ = exec::View<double***>("shell::element_tangent", elements(), ne, ne);
   colours_ = colour_elements(conn_, n);
+  colour_elements_ = flatten(colours_, colour_offsets_);
   schedule_apply();
   with_element(nodes_per_element(), [&](auto npe) { store_reference<decltype(npe)::value>(); });
 }
@@ -140,14 +195,29 @@ void ShellSystem::store_reference() {
   ref_d_ = exec::View<double***>("shell::reference_d", elements(), np, 15);
   ref_metric_ = exec::View<double***>("shell::reference_metric", elements(), np, 3);
   ref_tied_ = exec::View<double**>("shell::reference_tied", elements(), nt);
-  exec::host_parallel_for("shell::reference", elements(), [&](std::size_t e) {
-    const Reference r = Element<N>::reference(gather<N>(e), material_);
-    for (std::size_t q = 0; q < np; ++q) {
-      for (std::size_t i = 0; i < 15; ++i) ref_d_(e, q, i) = r.D[q][i];
-      for (std::size_t i = 0; i < 3; ++i) ref_metric_(e, q, i) = r.metric[q][i];
-    }
-    for (std::size_t i = 0; i < nt; ++i) ref_tied_(e, i) = r.tied[i];
-  });
+  const exec::View<int**> conn = conn_;
+  const exec::View<double**> x = x_, v = v_, v1 = v1_, v2 = v2_, x0 = x0_, d0 = d0_;
+  const exec::View<double*> a = a_;
+  const exec::View<double***> ref_d = ref_d_, ref_metric = ref_metric_;
+  const exec::View<double**> ref_tied = ref_tied_;
+  const shell::Material material = material_;
+  exec::parallel_for(
+      "shell::reference", elements(),
+      CTRFE_LAMBDA(conn, x, v, v1, v2, x0, d0, a, ref_d, ref_metric, ref_tied,
+                   material)(std::size_t e) {
+        shell::Nodes<N> nd = gather_current<N>(conn, x, v, v1, v2, a, e);
+        for (int k = 0; k < N; ++k) {
+          const auto i = static_cast<std::size_t>(conn(e, static_cast<std::size_t>(k)));
+          nd.X[k] = Vec3(x0(i, 0), x0(i, 1), x0(i, 2));
+          nd.V0[k] = Vec3(d0(i, 0), d0(i, 1), d0(i, 2));
+        }
+        const Reference r = Element<N>::reference(nd, material);
+        for (std::size_t q = 0; q < np; ++q) {
+          for (std::size_t i = 0; i < 15; ++i) ref_d(e, q, i) = r.D[q][i];
+          for (std::size_t i = 0; i < 3; ++i) ref_metric(e, q, i) = r.metric[q][i];
+        }
+        for (std::size_t i = 0; i < nt; ++i) ref_tied(e, i) = r.tied[i];
+      });
 }
 
 void ShellSystem::schedule_apply() {
@@ -170,11 +240,9 @@ void ShellSystem::schedule_apply() {
   // each per pass).
   apply_block_ = std::max(band, (ne + 63) / 64);
   const auto order = [&](std::size_t e) { return (e / apply_block_) % 2 * ne + e; };
-  first_touch_.assign(n, -1);
-  last_touch_.assign(n, -1);
-  untouched_.clear();
+  std::vector<int> first_touch(n, -1), last_touch(n, -1), untouched;
   for (std::size_t i = 0; i < n; ++i)
-    if (lo[i] == none) untouched_.push_back(static_cast<int>(i));
+    if (lo[i] == none) untouched.push_back(static_cast<int>(i));
   std::vector<std::size_t> first(n, none), last(n, 0);
   for (std::size_t e = 0; e < ne; ++e)
     for (std::size_t k = 0; k < nodes_per_element(); ++k) {
@@ -184,65 +252,44 @@ void ShellSystem::schedule_apply() {
     }
   for (std::size_t i = 0; i < n; ++i)
     if (lo[i] != none) {
-      first_touch_[i] = static_cast<int>(first[i]);
-      last_touch_[i] = static_cast<int>(last[i]);
+      first_touch[i] = static_cast<int>(first[i]);
+      last_touch[i] = static_cast<int>(last[i]);
     }
+  first_touch_ = upload(first_touch, "shell::first_touch");
+  last_touch_ = upload(last_touch, "shell::last_touch");
+  untouched_ = upload(untouched, "shell::untouched");
 }
 
-template <class View>
-View ShellSystem::reference_view(std::size_t e) const {
-  return {&ref_d_(e, 0, 0), &ref_metric_(e, 0, 0), &ref_tied_(e, 0)};
-}
-
-template <int N>
-shell::Nodes<N> ShellSystem::gather(std::size_t e) const {
-  shell::Nodes<N> nd = gather_current<N>(e);
-  for (int k = 0; k < N; ++k) {
-    const auto i = static_cast<std::size_t>(conn_(e, static_cast<std::size_t>(k)));
-    nd.X[k] = row(x0_, i);
-    nd.V0[k] = row(d0_, i);
-  }
-  return nd;
-}
-
-template <int N>
-shell::Nodes<N> ShellSystem::gather_current(std::size_t e) const {
-  // Copied as whole vectors, not component by component as row() builds them: the kernel reads
-  // them back as vectors, and a vector load of separately stored components is not forwarded from
-  // the store buffer (measured: locate() went from 8.5% to 3.3% of the tangent's samples).
-  const auto vec = [](const exec::View<double**>& v, std::size_t i) {
-    return Eigen::Map<const Vec3>(&v(i, 0));
-  };
-  shell::Nodes<N> nd;
-  for (int k = 0; k < N; ++k) {
-    const auto i = static_cast<std::size_t>(conn_(e, static_cast<std::size_t>(k)));
-    nd.x[k] = vec(x_, i);
-    nd.V[k] = vec(v_, i);
-    nd.V1[k] = vec(v1_, i);
-    nd.V2[k] = vec(v2_, i);
-    nd.a[k] = a_(i);
-  }
-  return nd;
+void ShellSystem::sync_fixed() const {
+  if (!fixed_dirty_) return;
+  exec::deep_copy(fixed_, fixed_host_);
+  fixed_dirty_ = false;
 }
 
 template <int N>
 double ShellSystem::evaluate_elements(bool with_tangent) {
   constexpr int nd = shell::kDofsPerNode * N;
   double energy = 0.0;
-  exec::host_parallel_reduce(
-      Element<N>::kEvaluate, elements(),
-      [&](std::size_t e, double& sum) {
-        const shell::Nodes<N> nodes = gather_current<N>(e);
-        double* fe = &fe_(e, 0);
-        std::fill(fe, fe + nd, 0.0);
+  const exec::View<int**> conn = conn_;
+  const exec::View<double**> x = x_, v = v_, v1 = v1_, v2 = v2_, fe = fe_;
+  const exec::View<double*> a = a_;
+  const exec::View<double***> ref_d = ref_d_, ref_metric = ref_metric_, ke = ke_;
+  const exec::View<double**> ref_tied = ref_tied_;
+  using RefView = typename Element<N>::ReferenceView;
+  exec::parallel_reduce(
+      Element<N>::kEvaluate, exec::RangePolicy<>(0, elements()),
+      CTRFE_LAMBDA(conn, x, v, v1, v2, a, fe, ke, ref_d, ref_metric, ref_tied, with_tangent)(
+          std::size_t e, double& sum) {
+        const shell::Nodes<N> nodes = gather_current<N>(conn, x, v, v1, v2, a, e);
+        const RefView ref = reference_view<RefView>(ref_d, ref_metric, ref_tied, e);
+        double* f = &fe(e, 0);
+        for (int i = 0; i < nd; ++i) f[i] = 0.0;
         if (with_tangent) {
           typename Element<N>::TangentBuffer T{};
-          sum += Element<N>::kernel(nodes, reference_view<typename Element<N>::ReferenceView>(e),
-                                    fe, &T);
-          shell::store_symmetric<nd>(T, &ke_(e, 0, 0));
+          sum += Element<N>::kernel(nodes, ref, f, &T);
+          shell::store_symmetric<nd>(T, &ke(e, 0, 0));
         } else {
-          sum += Element<N>::kernel(nodes, reference_view<typename Element<N>::ReferenceView>(e),
-                                    fe, nullptr);
+          sum += Element<N>::kernel(nodes, ref, f, nullptr);
         }
       },
       energy);
@@ -255,31 +302,42 @@ double ShellSystem::evaluate(bool with_tangent) {
 }
 
 void ShellSystem::internal_force(const Vector& f) const {
-  exec::host_parallel_for("shell::force_init", dofs(), [&](std::size_t i) { f(i) = 0.0; });
+  exec::parallel_for(
+      "shell::force_init", dofs(), CTRFE_LAMBDA(f)(std::size_t i) { f(i) = 0.0; });
   // Scatter colour by colour: elements of one colour touch disjoint nodes.
+  const exec::View<int**> conn = conn_;
+  const exec::View<int*> list = colour_elements_;
+  const exec::View<double**> fe = fe_;
   with_element(nodes_per_element(), [&](auto n) {
     constexpr int N = decltype(n)::value;
-    for (const auto& colour : colours_)
-      exec::host_parallel_for(Element<N>::kScatter, colour.size(), [&](std::size_t c) {
-        const auto e = static_cast<std::size_t>(colour[c]);
-        for (std::size_t k = 0; k < N; ++k)
-          for (std::size_t d = 0; d < 5; ++d)
-            f(5 * static_cast<std::size_t>(conn_(e, k)) + d) += fe_(e, 5 * k + d);
-      });
+    for (std::size_t c = 0; c + 1 < colour_offsets_.size(); ++c) {
+      const std::size_t first = colour_offsets_[c];
+      exec::parallel_for(
+          Element<N>::kScatter, exec::RangePolicy<>(first, colour_offsets_[c + 1]),
+          CTRFE_LAMBDA(conn, list, fe, f)(std::size_t q) {
+            const auto e = static_cast<std::size_t>(list(q));
+            for (std::size_t k = 0; k < N; ++k)
+              for (std::size_t d = 0; d < 5; ++d)
+                f(5 * static_cast<std::size_t>(conn(e, k)) + d) += fe(e, 5 * k + d);
+          });
+    }
   });
 }
 
 void ShellSystem::residual(const Vector& f_ext, const Vector& r) const {
   internal_force(r);
-  exec::host_parallel_for("shell::residual", dofs(),
-                          [&](std::size_t i) { r(i) = fixed_[i] ? 0.0 : r(i) - f_ext(i); });
+  sync_fixed();
+  const exec::View<char*> fixed = fixed_;
+  exec::parallel_for(
+      "shell::residual", dofs(),
+      CTRFE_LAMBDA(fixed, f_ext, r)(std::size_t i) { r(i) = fixed(i) ? 0.0 : r(i) - f_ext(i); });
 }
 
 namespace {
 
 /// y_e += K_e x_e for one element of N nodes, fixed DOFs masked; K_e from `tangent(i, j)`.
 template <int N, class Tangent>
-void apply_element(const exec::View<int**>& conn, std::size_t e, const std::vector<char>& fixed,
+void apply_element(const exec::View<int**>& conn, std::size_t e, const exec::View<char*>& fixed,
                    const ShellSystem::Vector& x, const ShellSystem::Vector& y, Tangent&& tangent) {
   constexpr std::size_t nd = shell::kDofsPerNode * N;
   double xe[nd];
@@ -288,10 +346,10 @@ void apply_element(const exec::View<int**>& conn, std::size_t e, const std::vect
     for (std::size_t d = 0; d < 5; ++d) {
       const std::size_t g = 5 * static_cast<std::size_t>(conn(e, k)) + d;
       dof[5 * k + d] = g;
-      xe[5 * k + d] = fixed[g] ? 0.0 : x(g);
+      xe[5 * k + d] = fixed(g) ? 0.0 : x(g);
     }
   for (std::size_t i = 0; i < nd; ++i) {
-    if (fixed[dof[i]]) continue;
+    if (fixed(dof[i])) continue;
     double s = 0.0;
     for (std::size_t j = 0; j < nd; ++j) s += tangent(i, j) * xe[j];
     y(dof[i]) += s;
@@ -306,52 +364,77 @@ void apply_element(const exec::View<int**>& conn, std::size_t e, const std::vect
 template <int N>
 void ShellSystem::apply_stored(const Vector& x, const Vector& y) const {
   constexpr std::size_t nd = shell::kDofsPerNode * N;
-  const std::size_t ne = elements(), blocks = (ne + apply_block_ - 1) / apply_block_;
+  const std::size_t ne = elements(), block = apply_block_, blocks = (ne + block - 1) / block;
+  sync_fixed();
+  const exec::View<int**> conn = conn_;
+  const exec::View<char*> fixed = fixed_;
+  const exec::View<int*> first_touch = first_touch_, last_touch = last_touch_;
+  const exec::View<double***> ke = ke_;
   for (std::size_t parity = 0; parity < 2; ++parity)
-    exec::host_parallel_for(Element<N>::kApply, (blocks + 1 - parity) / 2, [&](std::size_t i) {
-      const std::size_t b = 2 * i + parity;
-      for (std::size_t e = b * apply_block_; e < std::min(ne, (b + 1) * apply_block_); ++e) {
-        double xe[nd];
-        for (std::size_t k = 0; k < N; ++k)
-          for (std::size_t d = 0; d < 5; ++d) {
-            const std::size_t g = 5 * static_cast<std::size_t>(conn_(e, k)) + d;
-            xe[5 * k + d] = fixed_[g] ? 0.0 : x(g);
+    exec::parallel_for(
+        Element<N>::kApply, exec::RangePolicy<>(0, (blocks + 1 - parity) / 2),
+        CTRFE_LAMBDA(conn, fixed, first_touch, last_touch, ke, x, y, ne, block,
+                     parity)(std::size_t i) {
+          const std::size_t b = 2 * i + parity;
+          for (std::size_t e = b * block; e < std::min(ne, (b + 1) * block); ++e) {
+            double xe[nd];
+            for (std::size_t k = 0; k < N; ++k)
+              for (std::size_t d = 0; d < 5; ++d) {
+                const std::size_t g = 5 * static_cast<std::size_t>(conn(e, k)) + d;
+                xe[5 * k + d] = fixed(g) ? 0.0 : x(g);
+              }
+            const double* Ke = &ke(e, 0, 0);
+            for (std::size_t k = 0; k < N; ++k) {
+              const auto node = static_cast<std::size_t>(conn(e, k));
+              const bool first = first_touch(node) == static_cast<int>(e);
+              for (std::size_t d = 0; d < 5; ++d) {
+                const double* row = Ke + nd * (5 * k + d);
+                double s = 0.0;
+                for (std::size_t j = 0; j < nd; ++j) s += row[j] * xe[j];
+                const std::size_t g = 5 * node + d;
+                y(g) = first ? s : y(g) + s;
+              }
+              if (last_touch(node) == static_cast<int>(e))
+                for (std::size_t g = 5 * node; g < 5 * node + 5; ++g)
+                  if (fixed(g)) y(g) = x(g);
+            }
           }
-        const double* Ke = &ke_(e, 0, 0);
-        for (std::size_t k = 0; k < N; ++k) {
-          const auto node = static_cast<std::size_t>(conn_(e, k));
-          const bool first = first_touch_[node] == static_cast<int>(e);
-          for (std::size_t d = 0; d < 5; ++d) {
-            const double* row = Ke + nd * (5 * k + d);
-            double s = 0.0;
-            for (std::size_t j = 0; j < nd; ++j) s += row[j] * xe[j];
-            const std::size_t g = 5 * node + d;
-            y(g) = first ? s : y(g) + s;
-          }
-          if (last_touch_[node] == static_cast<int>(e))
-            for (std::size_t g = 5 * node; g < 5 * node + 5; ++g)
-              if (fixed_[g]) y(g) = x(g);
-        }
-      }
-    });
-  for (int node : untouched_)
-    for (std::size_t g = 5 * static_cast<std::size_t>(node); g < 5 * std::size_t(node) + 5; ++g)
-      y(g) = fixed_[g] ? x(g) : 0.0;
+        });
+  const exec::View<int*> untouched = untouched_;
+  if (untouched.size() > 0)
+    exec::parallel_for(
+        "shell::apply_untouched", untouched.size(),
+        CTRFE_LAMBDA(untouched, fixed, x, y)(std::size_t q) {
+          const auto node = static_cast<std::size_t>(untouched(q));
+          for (std::size_t g = 5 * node; g < 5 * node + 5; ++g) y(g) = fixed(g) ? x(g) : 0.0;
+        });
 }
 
 template <int N>
 void ShellSystem::apply_on_the_fly(const Vector& x, const Vector& y) const {
-  for (const auto& colour : colours_)
-    exec::host_parallel_for(Element<N>::kApplyOnTheFly, colour.size(), [&](std::size_t c) {
-      const auto e = static_cast<std::size_t>(colour[c]);
-      typename Element<N>::TangentBuffer T{};
-      Element<N>::kernel(gather_current<N>(e),
-                         reference_view<typename Element<N>::ReferenceView>(e), nullptr, &T);
-      constexpr std::size_t ld = shell::padded(shell::kDofsPerNode * N);
-      apply_element<N>(conn_, e, fixed_, x, y, [&](std::size_t i, std::size_t j) {
-        return i <= j ? T[i + ld * j] : T[j + ld * i];  // the kernel fills the upper triangle
-      });
-    });
+  sync_fixed();
+  const exec::View<int**> conn = conn_;
+  const exec::View<int*> list = colour_elements_;
+  const exec::View<char*> fixed = fixed_;
+  const exec::View<double**> xs = x_, v = v_, v1 = v1_, v2 = v2_;
+  const exec::View<double*> a = a_;
+  const exec::View<double***> ref_d = ref_d_, ref_metric = ref_metric_;
+  const exec::View<double**> ref_tied = ref_tied_;
+  using RefView = typename Element<N>::ReferenceView;
+  for (std::size_t c = 0; c + 1 < colour_offsets_.size(); ++c)
+    exec::parallel_for(
+        Element<N>::kApplyOnTheFly, exec::RangePolicy<>(colour_offsets_[c], colour_offsets_[c + 1]),
+        CTRFE_LAMBDA(conn, list, fixed, xs, v, v1, v2, a, ref_d, ref_metric, ref_tied, x,
+                     y)(std::size_t q) {
+          const auto e = static_cast<std::size_t>(list(q));
+          typename Element<N>::TangentBuffer T{};
+          Element<N>::kernel(gather_current<N>(conn, xs, v, v1, v2, a, e),
+                             reference_view<RefView>(ref_d, ref_metric, ref_tied, e), nullptr, &T);
+          constexpr std::size_t ld = shell::padded(shell::kDofsPerNode * N);
+          apply_element<N>(conn, e, fixed, x, y, [&](std::size_t i, std::size_t j) {
+            return i <= j ? T[i + ld * j] : T[j + ld * i];  // the kernel fills the upper triangle
+          });
+        });
 }
 
 void ShellSystem::apply_tangent(const Vector& x, const Vector& y) const {
@@ -359,31 +442,44 @@ void ShellSystem::apply_tangent(const Vector& x, const Vector& y) const {
 }
 
 void ShellSystem::apply_tangent_on_the_fly(const Vector& x, const Vector& y) const {
-  exec::host_parallel_for("shell::apply_init", dofs(), [&](std::size_t i) { y(i) = 0.0; });
+  exec::parallel_for(
+      "shell::apply_init", dofs(), CTRFE_LAMBDA(y)(std::size_t i) { y(i) = 0.0; });
   with_element(nodes_per_element(), [&](auto n) { apply_on_the_fly<decltype(n)::value>(x, y); });
-  exec::host_parallel_for("shell::mask_apply", dofs(), [&](std::size_t i) {
-    if (fixed_[i]) y(i) = x(i);
-  });
+  const exec::View<char*> fixed = fixed_;
+  exec::parallel_for(
+      "shell::mask_apply", dofs(), CTRFE_LAMBDA(fixed, x, y)(std::size_t i) {
+        if (fixed(i)) y(i) = x(i);
+      });
 }
 
 exec::View<double***> ShellSystem::block_diagonal() const {
   exec::View<double***> B("shell::block_diagonal", nodes(), 5, 5);
+  sync_fixed();
+  const exec::View<int**> conn = conn_;
+  const exec::View<int*> list = colour_elements_;
+  const exec::View<double***> ke = ke_;
   with_element(nodes_per_element(), [&](auto npe) {
     constexpr int N = decltype(npe)::value;
-    for (const auto& colour : colours_)
-      exec::host_parallel_for(Element<N>::kBlockDiagonal, colour.size(), [&](std::size_t c) {
-        const auto e = static_cast<std::size_t>(colour[c]);
-        for (std::size_t k = 0; k < N; ++k) {
-          const auto n = static_cast<std::size_t>(conn_(e, k));
-          for (std::size_t a = 0; a < 5; ++a)
-            for (std::size_t b = 0; b < 5; ++b) B(n, a, b) += ke_(e, 5 * k + a, 5 * k + b);
-        }
-      });
+    for (std::size_t c = 0; c + 1 < colour_offsets_.size(); ++c)
+      exec::parallel_for(
+          Element<N>::kBlockDiagonal,
+          exec::RangePolicy<>(colour_offsets_[c], colour_offsets_[c + 1]),
+          CTRFE_LAMBDA(conn, list, ke, B)(std::size_t q) {
+            const auto e = static_cast<std::size_t>(list(q));
+            for (std::size_t k = 0; k < N; ++k) {
+              const auto n = static_cast<std::size_t>(conn(e, k));
+              for (std::size_t a = 0; a < 5; ++a)
+                for (std::size_t b = 0; b < 5; ++b) B(n, a, b) += ke(e, 5 * k + a, 5 * k + b);
+            }
+          });
   });
-  for (std::size_t n = 0; n < nodes(); ++n)
-    for (std::size_t a = 0; a < 5; ++a)
-      if (fixed_[5 * n + a])
-        for (std::size_t b = 0; b < 5; ++b) B(n, a, b) = B(n, b, a) = (a == b) ? 1.0 : 0.0;
+  const exec::View<char*> fixed = fixed_;
+  exec::parallel_for(
+      "shell::block_diagonal_mask", nodes(), CTRFE_LAMBDA(fixed, B)(std::size_t n) {
+        for (std::size_t a = 0; a < 5; ++a)
+          if (fixed(5 * n + a))
+            for (std::size_t b = 0; b < 5; ++b) B(n, a, b) = B(n, b, a) = (a == b) ? 1.0 : 0.0;
+      });
   return B;
 }
 
@@ -400,14 +496,14 @@ Eigen::SparseMatrix<double> ShellSystem::assemble() const {
     for (std::size_t e = 0; e < elements(); ++e)
       for (std::size_t i = 0; i < nd; ++i) {
         const std::size_t gi = global(e, i);
-        if (fixed_[gi]) continue;
+        if (fixed_host_(gi)) continue;
         for (std::size_t j = 0; j < nd; ++j) {
           const std::size_t gj = global(e, j);
-          if (!fixed_[gj]) t.emplace_back(int(gi), int(gj), 0.0);
+          if (!fixed_host_(gj)) t.emplace_back(int(gi), int(gj), 0.0);
         }
       }
     for (std::size_t g = 0; g < dofs(); ++g)
-      if (fixed_[g]) t.emplace_back(int(g), int(g), 0.0);
+      if (fixed_host_(g)) t.emplace_back(int(g), int(g), 0.0);
     assembled_ = Eigen::SparseMatrix<double>(n, n);
     assembled_.setFromTriplets(t.begin(), t.end());
     assembled_.makeCompressed();
@@ -422,15 +518,15 @@ Eigen::SparseMatrix<double> ShellSystem::assemble() const {
     for (std::size_t e = 0; e < elements(); ++e)
       for (std::size_t i = 0; i < nd; ++i) {
         const std::size_t gi = global(e, i);
-        if (fixed_[gi]) continue;
+        if (fixed_host_(gi)) continue;
         for (std::size_t j = 0; j < nd; ++j) {
           const std::size_t gj = global(e, j);
-          if (!fixed_[gj]) assembly_slots_[(e * nd + i) * nd + j] = slot(gi, gj);
+          if (!fixed_host_(gj)) assembly_slots_[(e * nd + i) * nd + j] = slot(gi, gj);
         }
       }
     fixed_diagonal_slots_.clear();
     for (std::size_t g = 0; g < dofs(); ++g)
-      if (fixed_[g]) fixed_diagonal_slots_.push_back(slot(g, g));
+      if (fixed_host_(g)) fixed_diagonal_slots_.push_back(slot(g, g));
   }
   // Refill in element order: every entry's sum is taken in the order of the triplets above.
   double* values = assembled_.valuePtr();
@@ -446,25 +542,29 @@ Eigen::SparseMatrix<double> ShellSystem::assemble() const {
 }
 
 void ShellSystem::update(const Vector& du) {
-  exec::host_parallel_for("shell::update", nodes(), [&](std::size_t n) {
-    Vec3 x = row(x_, n);
-    for (std::size_t d = 0; d < 3; ++d)
-      if (!fixed_[5 * n + d]) x(long(d)) += du(5 * n + d);
-    set_row(x_, n, x);
-    const double a = fixed_[5 * n + 3] ? 0.0 : du(5 * n + 3);
-    const double b = fixed_[5 * n + 4] ? 0.0 : du(5 * n + 4);
-    const Vec3 theta = a * row(v1_, n) + b * row(v2_, n);
-    const double angle = theta.norm();
-    if (angle == 0.0) return;
-    const Eigen::Matrix3d R = Eigen::AngleAxisd(angle, theta / angle).toRotationMatrix();
-    // Re-orthonormalise against drift over many updates.
-    Vec3 v = (R * row(v_, n)).normalized();
-    Vec3 v1 = R * row(v1_, n);
-    v1 = (v1 - v1.dot(v) * v).normalized();
-    set_row(v_, n, v);
-    set_row(v1_, n, v1);
-    set_row(v2_, n, v.cross(v1));
-  });
+  sync_fixed();
+  const exec::View<char*> fixed = fixed_;
+  const exec::View<double**> xs = x_, v = v_, v1 = v1_, v2 = v2_;
+  exec::parallel_for(
+      "shell::update", nodes(), CTRFE_LAMBDA(fixed, xs, v, v1, v2, du)(std::size_t n) {
+        Vec3 x = row(xs, n);
+        for (std::size_t d = 0; d < 3; ++d)
+          if (!fixed(5 * n + d)) x(long(d)) += du(5 * n + d);
+        set_row(xs, n, x);
+        const double a = fixed(5 * n + 3) ? 0.0 : du(5 * n + 3);
+        const double b = fixed(5 * n + 4) ? 0.0 : du(5 * n + 4);
+        const Vec3 theta = a * row(v1, n) + b * row(v2, n);
+        const double angle = theta.norm();
+        if (angle == 0.0) return;
+        const Eigen::Matrix3d R = Eigen::AngleAxisd(angle, theta / angle).toRotationMatrix();
+        // Re-orthonormalise against drift over many updates.
+        const Vec3 vn = (R * row(v, n)).normalized();
+        Vec3 v1n = R * row(v1, n);
+        v1n = (v1n - v1n.dot(vn) * vn).normalized();
+        set_row(v, n, vn);
+        set_row(v1, n, v1n);
+        set_row(v2, n, vn.cross(v1n));
+      });
 }
 
 void ShellSystem::move_node(std::size_t node, const Eigen::Matrix3d& R,

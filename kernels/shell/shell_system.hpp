@@ -48,10 +48,11 @@ class ShellSystem {
 
   /// Fixes a DOF (its increments stay 0; prescribed motion is applied through move_node).
   void fix(std::size_t dof) {
-    if (!fixed_[dof]) assembly_slots_.clear();  // assemble()'s pattern changes with the mask
-    fixed_[dof] = 1;
+    if (!fixed_host_(dof)) assembly_slots_.clear();  // assemble()'s pattern changes with the mask
+    fixed_host_(dof) = 1;
+    fixed_dirty_ = true;
   }
-  bool is_fixed(std::size_t dof) const { return fixed_[dof] != 0; }
+  bool is_fixed(std::size_t dof) const { return fixed_host_(dof) != 0; }
 
   /// Evaluates every element's force (and tangent) at the current state: kernel "mitc4::evaluate"
   /// (or "mitc6::evaluate").
@@ -97,22 +98,27 @@ class ShellSystem {
   const std::vector<std::vector<int>>& colours() const { return colours_; }
   /// (element, nodes per element) connectivity.
   const exec::View<int**>& connectivity() const { return conn_; }
+  /// The current state (node, xyz): positions x, directors V and the nodal frames V1, V2, for
+  /// kernels outside the class.
+  const exec::View<double**>& positions() const { return x_; }
+  const exec::View<double**>& directors() const { return v_; }
+  const exec::View<double**>& frames_v1() const { return v1_; }
+  const exec::View<double**>& frames_v2() const { return v2_; }
+  /// The fixed-DOF mask on the device (dof: 1 fixed), up to date with fix().
+  const exec::View<char*>& fixed_mask() const {
+    sync_fixed();
+    return fixed_;
+  }
   /// The stored element tangents (element, dofs per element, dofs per element), unmasked (after
   /// evaluate(true)): for Galerkin coarse spaces P^T K P built element by element.
   const exec::View<double***>& element_tangents() const { return ke_; }
 
  private:
   template <int N>
-  shell::Nodes<N> gather(std::size_t e) const;
-  /// The current state only (x, V, V1, V2, a): what the kernels read besides the stored reference.
-  template <int N>
-  shell::Nodes<N> gather_current(std::size_t e) const;
-  template <int N>
   void store_reference();
   void schedule_apply();
-  /// The kernel's view (a shell::ReferenceView) of element e's stored reference.
-  template <class View>
-  View reference_view(std::size_t e) const;
+  /// The mask on the device, after fix() changed the host's copy.
+  void sync_fixed() const;
   template <int N>
   double evaluate_elements(bool with_tangent);
   template <int N>
@@ -126,7 +132,10 @@ class ShellSystem {
   mitc4::Material material_;
   // Current state (node, xyz).
   exec::View<double**> x_, v_, v1_, v2_;
-  std::vector<char> fixed_;
+  // The fixed-DOF mask (1: fixed) on the device and its host mirror, which fix() writes.
+  exec::View<char*> fixed_;
+  exec::View<char*>::HostMirror fixed_host_;
+  mutable bool fixed_dirty_ = true;
   // The elements' reference data, computed once (mitc4::Reference, mitc6::Reference): D packed
   // (element, integration point, 15), the in-plane metric w_c G_i.G_j (element, point, 3) and the
   // tied metric (element, tied value).
@@ -136,11 +145,15 @@ class ShellSystem {
   exec::View<double**> fe_;
   exec::View<double***> ke_;
   std::vector<std::vector<int>> colours_;
+  // The same colouring for the kernels: the element indices colour after colour, and where each
+  // colour starts (host: a dispatch per colour).
+  exec::View<int*> colour_elements_;
+  std::vector<std::size_t> colour_offsets_;
   // The stored-matrix apply's schedule (apply_stored): blocks of apply_block_ consecutive
   // elements, even blocks in one dispatch, odd in the next; per node the first and last element
   // in that order to touch it (-1: none), and the nodes no element touches.
   std::size_t apply_block_ = 1;
-  std::vector<int> first_touch_, last_touch_, untouched_;
+  exec::View<int*> first_touch_, last_touch_, untouched_;
   // assemble()'s sparsity pattern, built at the first call after a change of the mask, and the
   // value slot of every (element, i, j) entry (-1: a fixed row or column) in element order, so
   // later calls refill the values in the order setFromTriplets summed them (bitwise the same
