@@ -173,17 +173,19 @@ void VariableBlockJacobi<S>::update(const exec::View<double*>& values) {
             double s = a[i * n + j];
             for (std::size_t m = 0; m < j; ++m) s -= li[m] * lj[m];
             if (j < i) {
-              li[j] = s / lj[j];
+              li[j] = s * lj[j];  // the diagonal slots hold 1 / L_jj while factoring
             } else if (!(s > 0.0)) {
               status(k) = kNotSpd;
               return;
             } else {
-              li[i] = std::sqrt(s);
-              d_min = i == 0 ? li[i] : std::min(d_min, li[i]);
-              d_max = std::max(d_max, li[i]);
+              const double d = std::sqrt(s);
+              li[i] = 1.0 / d;  // a multiply per entry instead of a division (its latency)
+              d_min = i == 0 ? d : std::min(d_min, d);
+              d_max = std::max(d_max, d);
             }
           }
         }
+        for (std::size_t i = 0; i < n; ++i) l[packed_row(i) + i] = 1.0 / l[packed_row(i) + i];
         // (min L_ii / max L_ii)^2 bounds 1 / cond(B) from above: a cheap singularity screen.
         const double ratio = d_min / d_max;
         if (!(ratio * ratio >= min_rcond)) {

@@ -1,0 +1,56 @@
+#!/usr/bin/env bash
+# SPDX-License-Identifier: MIT
+# Whole-run timings of the peer tube turn (perf/tube_turn.cpp) for two builds side by side, as
+# issue 12 asks: medians of REPS interleaved repetitions (base, new, base, new, ...) of
+#   - 1 thread, machine quiet;
+#   - 2 threads, machine quiet;
+#   - 2 threads while a spinning process of this script's own holds one core (a busy neighbour).
+# The wall time is tube_turn's own (its JSON line), not the process's start-up.
+#
+#   perf/compare_tube_turn.sh BASE_TUBE_TURN NEW_TUBE_TURN [DEGREES] [REPS]
+#
+# BASE is a build of the code to compare against, e.g. made by
+#   git worktree add /tmp/base <commit> && cmake -S /tmp/base -B /tmp/base/build \
+#     -DCTRFE_BUILD_TESTS=OFF && cmake --build /tmp/base/build --target tube_turn
+# Run it on a quiet machine (nothing else busy): the spinner is the only load it wants.
+set -euo pipefail
+base=${1:?base tube_turn}
+new=${2:?new tube_turn}
+degrees=${3:-20}
+reps=${4:-5}
+
+wall() {  # exe threads -> wall seconds of the turn
+  "$1" --threads "$2" --degrees "$degrees" 2>/dev/null |
+    sed -n 's/.*"wall_s": \([0-9.]*\).*/\1/p'
+}
+median() { sort -g | awk '{v[NR] = $1} END {print (NR % 2) ? v[(NR + 1) / 2] : (v[NR / 2] + v[NR / 2 + 1]) / 2}'; }
+
+declare -A times
+run_case() {  # name threads
+  for ((r = 0; r < reps; ++r)); do
+    times[$1/base]+="$(wall "$base" "$2") "
+    times[$1/new]+="$(wall "$new" "$2") "
+  done
+}
+
+run_case quiet1 1
+run_case quiet2 2
+spinner() { while :; do :; done; }
+spinner &
+spin_pid=$!
+trap 'kill $spin_pid 2>/dev/null || true' EXIT
+run_case busy2 2
+kill $spin_pid
+wait $spin_pid 2>/dev/null || true
+trap - EXIT
+
+printf '%-32s %10s %10s %8s\n' "case ($degrees deg, $reps reps)" "base s" "new s" "new/base"
+for c in quiet1 quiet2 busy2; do
+  b=$(tr ' ' '\n' <<< "${times[$c/base]}" | grep . | median)
+  n=$(tr ' ' '\n' <<< "${times[$c/new]}" | grep . | median)
+  printf '%-32s %10.3f %10.3f %8.3f\n' "$c" "$b" "$n" "$(awk -v n="$n" -v b="$b" 'BEGIN {print n / b}')"
+done
+q1=$(tr ' ' '\n' <<< "${times[quiet1/new]}" | grep . | median)
+b2=$(tr ' ' '\n' <<< "${times[busy2/new]}" | grep . | median)
+printf 'new: 2 threads beside a spinner / 1 thread quiet = %.3f (target <= 1)\n' \
+  "$(awk -v a="$b2" -v b="$q1" 'BEGIN {print a / b}')"
