@@ -278,11 +278,7 @@ bool TimeIntegrator::linear_solve(const EffectiveCoefficients& c, const Vector& 
     switch (options_.linear_solver) {
       case LinearSolver::cg_jacobi:
       case LinearSolver::minres_jacobi: {
-        const exec::View<double***> blocks = effective_blocks();
-        Vector diag("dyn::diag", n_);
-        const std::size_t b = blocks.extent(1);
-        for (std::size_t i = 0; i < n_; ++i) diag(i) = blocks(i / b, i % b, i % b);
-        const solvers::Jacobi<> m(diag);
+        const solvers::Jacobi<> m(solvers::diagonal_of_blocks(effective_blocks()));
         if (options_.linear_solver == LinearSolver::cg_jacobi)
           res = solvers::Cg<>(options_.krylov).solve(op, m, rhs, x);
         else

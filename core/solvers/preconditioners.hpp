@@ -23,6 +23,7 @@
 #include <string>
 
 #include "core/exec/execution_space.hpp"
+#include "core/exec/parallel.hpp"
 #include "core/exec/view.hpp"
 #include "core/solvers/linear_operator.hpp"
 
@@ -167,6 +168,17 @@ class BlockJacobi final : public LinearOperator {
   exec::View<int*> status_;       // (block): 0 = ok, else the failure code of the set-up
   exec::View<double*> rcond_;     // (block): rcond estimate of the last set-up
 };
+
+/// The diagonal entries of (block, b, b) blocks as one vector (entry block * b + a): point Jacobi
+/// from the blocks block Jacobi would use. One kernel.
+inline Vector diagonal_of_blocks(const exec::View<double***>& blocks) {
+  const std::size_t b = blocks.extent(1);
+  Vector d("diagonal_of_blocks", blocks.extent(0) * b);
+  exec::parallel_for(
+      "diagonal_of_blocks", d.size(),
+      CTRFE_LAMBDA(blocks, b, d)(std::size_t i) { d(i) = blocks(i / b, i % b, i % b); });
+  return d;
+}
 
 extern template class Jacobi<exec::Serial>;
 extern template class Jacobi<exec::OpenMP>;

@@ -18,6 +18,7 @@
 
 #include "core/exec/view.hpp"
 #include "core/solvers/linear_operator.hpp"
+#include "core/solvers/preconditioners.hpp"
 #include "kernels/shell/mitc4.hpp"
 #include "kernels/shell/shell_kinematics.hpp"
 
@@ -177,14 +178,7 @@ class ShellTangentOperator final : public solvers::LinearOperator {
   const ShellSystem& system_;
 };
 
-/// The diagonal entries of (block, b, b) blocks as one vector (block * b + a): Jacobi from the
-/// nodal blocks of ShellSystem::block_diagonal.
-inline solvers::Vector diagonal_of_blocks(const exec::View<double***>& blocks) {
-  const std::size_t b = blocks.extent(1);
-  solvers::Vector d("shell::diagonal", blocks.extent(0) * b);
-  for (std::size_t n = 0; n < blocks.extent(0); ++n)
-    for (std::size_t a = 0; a < b; ++a) d(b * n + a) = blocks(n, a, a);
-  return d;
-}
+/// Jacobi from the nodal blocks of ShellSystem::block_diagonal (preconditioners.hpp).
+using solvers::diagonal_of_blocks;
 
 }  // namespace ctrfe::kernels
