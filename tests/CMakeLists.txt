@@ -70,6 +70,7 @@ ctrfe_add_test(test_solvers
 ctrfe_add_test(test_shell SOURCES shell/test_mitc4.cpp shell/test_shell_system.cpp
                               shell/test_mitc6.cpp shell/test_rigid_tube.cpp shell/test_patch.cpp
                               shell/test_rod_coarse_space.cpp shell/test_shell_dynamics.cpp
+                              shell/test_checked_device_shell.cpp
                               support/kernel_allocation_guard.cpp
                LIBS ctrfe_kernels)
 ctrfe_add_test(test_verification SOURCES verification/test_verification_suite.cpp

@@ -166,15 +166,19 @@ ShellSystem::ShellSystem(exec::View<double**> x0, exec::View<double**> director0
   v_ = exec::View<double**>("shell::director", n, 3);
   v1_ = exec::View<double**>("shell::v1", n, 3);
   v2_ = exec::View<double**>("shell::v2", n, 3);
-  for (std::size_t i = 0; i < n; ++i) {
-    const Vec3 d = row(d0_, i).normalized();
-    Vec3 e1, e2;
-    shell::director_frame(d, e1, e2);
-    set_row(x_, i, row(x0_, i));
-    set_row(v_, i, d);
-    set_row(v1_, i, e1);
-    set_row(v2_, i, e2);
-    set_row(d0_, i, d);
+  {
+    const exec::View<double**> ref_x = x0_, ref_d = d0_, x = x_, v = v_, v1 = v1_, v2 = v2_;
+    exec::parallel_for(
+        "shell::initial_state", n, CTRFE_LAMBDA(ref_x, ref_d, x, v, v1, v2)(std::size_t i) {
+          const Vec3 d = row(ref_d, i).normalized();
+          Vec3 e1, e2;
+          shell::director_frame(d, e1, e2);
+          set_row(x, i, row(ref_x, i));
+          set_row(v, i, d);
+          set_row(v1, i, e1);
+          set_row(v2, i, e2);
+          set_row(ref_d, i, d);
+        });
   }
   fixed_ = exec::View<char*>("shell::fixed", dofs());
   fixed_host_ = exec::create_mirror_view(fixed_);
