@@ -387,10 +387,9 @@ void TwoLevel<S>::update(const CsrMatrix& p, const CsrMatrix& ap) {
     detail::upload(apt_map_, apt_map.data(), apt_map.size());
     rc_ = Vector("two_level::rc", std::size_t(nc));
     y_ = Vector("two_level::y", std::size_t(nc));
-    y2_ = Vector("two_level::y2", std::size_t(nc));
     rc_host_ = exec::create_mirror_view(rc_);
     y_host_ = exec::create_mirror_view(y_);
-    y2_host_ = exec::create_mirror_view(y2_);
+    y2_host_ = Vector::HostMirror("two_level::y2", std::size_t(nc));
     if (r1_.size() != n) r1_ = Vector("two_level::r1", n);
     if (nc == 0) return;
     const CsrMatrix coarse_transposed = apt_ * p_;  // = A_c^T, row-major: A_c column-major
@@ -417,7 +416,7 @@ void TwoLevel<S>::update(const CsrMatrix& p, const CsrMatrix& ap) {
 }
 
 template <class S>
-void TwoLevel<S>::coarse_solve(const Vector& fine, const CsrView& transposed, const Vector& y,
+void TwoLevel<S>::coarse_solve(const Vector& fine, const CsrView& transposed,
                                const Vector::HostMirror& y_host) const {
   // rc = T fine (T = P^T or (A P)^T, one coarse row per iteration) on the device; y = A_c^{-1} rc
   // on the host, where the coarse Cholesky lives (n_c values each way; none while device memory
@@ -437,7 +436,6 @@ void TwoLevel<S>::coarse_solve(const Vector& fine, const CsrView& transposed, co
   const auto nc = static_cast<Eigen::Index>(coarse_size());
   Eigen::Map<Eigen::VectorXd>(y_host.data(), nc) =
       llt_.solve(Eigen::Map<const Eigen::VectorXd>(rc_host_.data(), nc));
-  exec::deep_copy(y, y_host);
 }
 
 template <class S>
@@ -450,22 +448,25 @@ void TwoLevel<S>::apply(const Vector& r, const Vector& z) const {
   }
   const exec::View<int*> p_ptr = p_dev_.row_ptr, p_col = p_dev_.col;
   const exec::View<double*> p_val = p_dev_.val;
-  const Vector y = y_, y2 = y2_;
-  if (form_ == TwoLevelForm::additive) {
-    coarse_solve(r, pt_dev_, y, y_host_);  // y = A_c^{-1} P^T r
-    smoother_.apply(r, z);
+  const Vector y = y_;
+  const auto prolong = [&] {
     exec::parallel_for(
         "two_level::prolong", exec::RangePolicy<S>(0, n),
         CTRFE_LAMBDA(p_ptr, p_col, p_val, y, z)(std::size_t i) {
           double s = 0.0;
           for (auto k = std::size_t(p_ptr(i)); k < std::size_t(p_ptr(i + 1)); ++k)
             s += p_val(k) * y(std::size_t(p_col(k)));
-          z(i) += s;  // z = S r + P y
+          z(i) += s;
         });
+  };
+  coarse_solve(r, pt_dev_, y_host_);  // y = A_c^{-1} P^T r
+  exec::deep_copy(y, y_host_);
+  if (form_ == TwoLevelForm::additive) {
+    smoother_.apply(r, z);
+    prolong();  // z = S r + P y
     return;
   }
   // Balanced: M r = Q r + (I - Q A) S (I - A Q) r, Q = P A_c^{-1} P^T.
-  coarse_solve(r, pt_dev_, y, y_host_);  // y = A_c^{-1} P^T r
   {
     const exec::View<int*> a_ptr = ap_dev_.row_ptr, a_col = ap_dev_.col;
     const exec::View<double*> a_val = ap_dev_.val;
@@ -479,18 +480,12 @@ void TwoLevel<S>::apply(const Vector& r, const Vector& z) const {
           r1(i) = r(i) - s;  // r1 = (I - A Q) r
         });
   }
-  smoother_.apply(r1_, z);                  // z = S r1
-  coarse_solve(z, apt_dev_, y2, y2_host_);  // y2 = A_c^{-1} (A P)^T z
-  exec::parallel_for(
-      "two_level::prolong", exec::RangePolicy<S>(0, n),
-      CTRFE_LAMBDA(p_ptr, p_col, p_val, y, y2, z)(std::size_t i) {
-        double s = 0.0;
-        for (auto k = std::size_t(p_ptr(i)); k < std::size_t(p_ptr(i + 1)); ++k) {
-          const auto c = std::size_t(p_col(k));
-          s += p_val(k) * (y(c) - y2(c));
-        }
-        z(i) += s;  // z = z - Q A z + Q r
-      });
+  smoother_.apply(r1_, z);              // z = S r1
+  coarse_solve(z, apt_dev_, y2_host_);  // y2 = A_c^{-1} (A P)^T z
+  // y - y2 on the host (n_c values), so that the prolongation reads one coarse vector.
+  for (std::size_t i = 0; i < coarse_size(); ++i) y_host_(i) -= y2_host_(i);
+  exec::deep_copy(y, y_host_);
+  prolong();  // z = z - Q A z + Q r
 }
 
 CsrMatrix galerkin_product(const LinearOperator& a, const CsrMatrix& p, double drop_tolerance) {

@@ -183,7 +183,8 @@ class TwoLevel final : public LinearOperator {
   void apply(const Vector& r, const Vector& z) const override;
 
  private:
-  void coarse_solve(const Vector& fine, const CsrView& transposed, const Vector& y,
+  /// y_host = A_c^{-1} T fine: T fine restricted on the device, the coarse solve on the host.
+  void coarse_solve(const Vector& fine, const CsrView& transposed,
                     const Vector::HostMirror& y_host) const;
 
   const LinearOperator& smoother_;
@@ -195,9 +196,9 @@ class TwoLevel final : public LinearOperator {
   CsrView coarse_dev_;  // A_c's column-major pattern (column starts, row indices) and values
   Eigen::SimplicialLLT<Eigen::SparseMatrix<double>> llt_;
   std::size_t analyses_ = 0;
-  // Workspace of apply: the restricted residual and coarse corrections on the device, and the
-  // host side of the coarse solve.
-  Vector rc_, y_, y2_, r1_;
+  // Workspace of apply: the restricted residual, the coarse correction and the deflated residual
+  // on the device; the host side of the coarse solves (y2 is the second one's, host only).
+  Vector rc_, y_, r1_;
   Vector::HostMirror rc_host_, y_host_, y2_host_;
 };
 
