@@ -532,14 +532,17 @@ Eigen::SparseMatrix<double> ShellSystem::assemble() const {
     for (std::size_t g = 0; g < dofs(); ++g)
       if (fixed_host_(g)) fixed_diagonal_slots_.push_back(slot(g, g));
   }
-  // Refill in element order: every entry's sum is taken in the order of the triplets above.
+  // Refill in element order: every entry's sum is taken in the order of the triplets above. The
+  // element matrices come to the host through a mirror (the same memory on a host build).
+  const auto ke = exec::create_mirror_view(ke_);
+  exec::deep_copy(ke, ke_);
   double* values = assembled_.valuePtr();
   std::fill(values, values + assembled_.nonZeros(), 0.0);
   for (std::size_t e = 0; e < elements(); ++e)
     for (std::size_t i = 0; i < nd; ++i)
       for (std::size_t j = 0; j < nd; ++j) {
         const int s = assembly_slots_[(e * nd + i) * nd + j];
-        if (s >= 0) values[s] += ke_(e, i, j);
+        if (s >= 0) values[s] += ke(e, i, j);
       }
   for (int s : fixed_diagonal_slots_) values[s] = 1.0;
   return assembled_;
@@ -590,16 +593,23 @@ Eigen::Vector3d ShellSystem::reference_position(std::size_t n) const { return ro
 
 ShellSystem::State ShellSystem::save() const {
   auto copy = [](const exec::View<double**>& v) {
-    return std::vector<double>(v.data(), v.data() + v.size());
+    const auto h = exec::create_mirror_view(v);
+    exec::deep_copy(h, v);
+    return std::vector<double>(h.data(), h.data() + h.size());
   };
   return {copy(x_), copy(v_), copy(v1_), copy(v2_)};
 }
 
 void ShellSystem::restore(const State& s) {
-  std::copy(s.x.begin(), s.x.end(), x_.data());
-  std::copy(s.v.begin(), s.v.end(), v_.data());
-  std::copy(s.v1.begin(), s.v1.end(), v1_.data());
-  std::copy(s.v2.begin(), s.v2.end(), v2_.data());
+  auto put = [](const std::vector<double>& from, const exec::View<double**>& v) {
+    const auto h = exec::create_mirror_view(v);
+    std::copy(from.begin(), from.end(), h.data());
+    exec::deep_copy(v, h);
+  };
+  put(s.x, x_);
+  put(s.v, v_);
+  put(s.v1, v1_);
+  put(s.v2, v2_);
 }
 
 }  // namespace ctrfe::kernels

@@ -8,6 +8,7 @@
 // is built before the checked device is switched on (the mesh builder fills its Views on the host).
 #include <gtest/gtest.h>
 
+#include <Eigen/SparseCore>
 #include <cstddef>
 #include <random>
 #include <vector>
@@ -73,6 +74,18 @@ std::vector<std::vector<double>> run_kernels(const mesh::ShellMesh& m) {
     out.push_back({mass.kinetic_energy(s, x)});
   }
   out.push_back(host_values(s.element_tangents()));
+  // The assembled tangent (through a mirror of the element matrices) and a save / restore round
+  // trip through an update.
+  const Eigen::SparseMatrix<double> k = s.assemble();
+  out.emplace_back(k.valuePtr(), k.valuePtr() + k.nonZeros());
+  const kernels::ShellSystem::State saved = s.save();
+  s.update(device_random(s.dofs(), 11, 0.05));
+  s.restore(saved);
+  const kernels::ShellSystem::State again = s.save();
+  EXPECT_EQ(again.x, saved.x);
+  EXPECT_EQ(again.v1, saved.v1);
+  out.push_back(saved.x);
+  out.push_back(saved.v2);
   return out;
 }
 
