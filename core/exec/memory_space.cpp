@@ -66,23 +66,28 @@ namespace detail {
 
 void set_checked_device(bool on) { g_checked.store(on, std::memory_order_relaxed); }
 
-void kernel_abort(const char* what, const char* file, unsigned line) {
-  std::fprintf(stderr, "ctrfe: %s at %s:%u\n", what, file, line);
+void abort_with(const char* message) {
+  std::fprintf(stderr, "ctrfe: %s\n", message);
   std::fflush(stderr);
   std::abort();
+}
+
+void kernel_abort(const char* what, const char* file, unsigned line) {
+  char message[512];
+  std::snprintf(message, sizeof message, "%s at %s:%u", what, file, line);
+  abort_with(message);
 }
 
 KernelScope::KernelScope() { ++t_kernel_depth; }
 KernelScope::~KernelScope() { --t_kernel_depth; }
 
 void view_allocated_in_kernel(const char* label) {
-  std::fprintf(stderr, "ctrfe: View '%s' allocated inside a kernel\n", label);
-  std::fflush(stderr);
-  std::abort();
+  char message[256];
+  std::snprintf(message, sizeof message, "View '%s' allocated inside a kernel", label);
+  abort_with(message);
 }
 
-Allocation allocate(std::size_t bytes, bool device, const char* label) {
-  if (in_kernel()) view_allocated_in_kernel(label);
+Allocation allocate(std::size_t bytes, bool device) {
   if (!(device && checked_device())) {
     const std::size_t n = round_up(bytes == 0 ? 1 : bytes, kAlignment);
     void* p = std::aligned_alloc(kAlignment, n);

@@ -43,9 +43,9 @@ struct Allocation {
 };
 
 /// `bytes` of zeroed memory, 64-byte aligned: checked device memory when `device` and the checked
-/// device is on, host memory otherwise. The deleter frees or unmaps it. Aborts when called from
-/// a kernel body (kernels do not allocate).
-Allocation allocate(std::size_t bytes, bool device, const char* label);
+/// device is on, host memory otherwise. The deleter frees or unmaps it. (A View checks that it is
+/// not constructed in a kernel before it gets here: view_label.)
+Allocation allocate(std::size_t bytes, bool device);
 
 /// Makes every checked allocation readable and writable for the scope: the outermost one opens,
 /// its end protects again. Dispatches and deep_copy hold one; nothing else should.
@@ -80,6 +80,8 @@ class KernelScope {
 bool in_kernel();
 
 namespace detail {
+/// Prints "ctrfe: <message>" on stderr and aborts: the one error path of code that may not throw.
+[[noreturn]] void abort_with(const char* message);
 /// Prints "ctrfe: View '<label>' allocated inside a kernel" and aborts.
 [[noreturn]] void view_allocated_in_kernel(const char* label);
 /// Prints "ctrfe: <what> at <file>:<line>" and aborts: the kernel-side error path (a kernel may

@@ -2,7 +2,6 @@
 #include "core/exec/parallel.hpp"
 
 #include <cstdio>
-#include <cstdlib>
 
 namespace ctrfe::exec {
 
@@ -16,11 +15,10 @@ namespace detail {
 void count_dispatch() { ++t_dispatches; }
 
 void dispatch_in_kernel(const char* label) {
-  std::fprintf(stderr,
-               "ctrfe: dispatch '%s' from inside a kernel (a device kernel cannot launch one)\n",
-               label);
-  std::fflush(stderr);
-  std::abort();
+  char message[256];
+  std::snprintf(message, sizeof message,
+                "dispatch '%s' from inside a kernel (a device kernel cannot launch one)", label);
+  abort_with(message);
 }
 }  // namespace detail
 

@@ -91,9 +91,6 @@ std::uint64_t dispatch_count();
 
 namespace detail {
 
-template <class>
-inline constexpr bool always_false = false;
-
 void count_dispatch();
 [[noreturn]] void dispatch_in_kernel(const char* label);
 
@@ -150,10 +147,6 @@ void require_kernel() {
                 "(kernel.hpp); host work over host data is exec::host_parallel_for");
 }
 
-}  // namespace detail
-
-namespace detail {
-
 /// run(lo, hi) on contiguous chunks of [b, e), one per thread in thread order, on `threads` OpenMP
 /// threads or (threads == 0) in the calling thread.
 template <class Run>
@@ -187,16 +180,13 @@ T reduce_chunks(std::int64_t b, std::int64_t e, int threads, const Run& run) {
   };
   std::array<Slot, kMaxThreads> partial;
   int used = 1;
-#pragma omp parallel num_threads(threads)
-  {
-    const std::int64_t nt = omp_get_num_threads(), t = omp_get_thread_num();
-    const std::int64_t n = e - b, chunk = n / nt, extra = n % nt;
-    const std::int64_t lo = b + t * chunk + std::min(t, extra);
+  for_chunks(b, e, threads, [&](std::int64_t lo, std::int64_t hi) {
+    const int t = omp_get_thread_num();
     T local = Reducer::identity();
-    run(lo, lo + chunk + (t < extra ? 1 : 0), local);
+    run(lo, hi, local);
     partial[static_cast<std::size_t>(t)].value = local;
-    if (t == 0) used = static_cast<int>(nt);
-  }
+    if (t == 0) used = omp_get_num_threads();
+  });
   for (int k = 0; k < used; ++k) Reducer::join(total, partial[static_cast<std::size_t>(k)].value);
   return total;
 }

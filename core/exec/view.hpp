@@ -27,6 +27,7 @@
 #include <stdexcept>
 #include <string>
 #include <type_traits>
+#include <vector>
 
 #include "core/exec/memory_space.hpp"
 
@@ -95,8 +96,7 @@ class View {
         extents_{n0, rank > 1 ? n1 : 1, rank > 2 ? n2 : 1} {
     if ((rank < 2 && n1 != 0) || (rank < 3 && n2 != 0))
       throw std::invalid_argument("View '" + *label_ + "': more extents than its rank");
-    detail::Allocation a =
-        detail::allocate(bytes(), std::is_same_v<MemorySpace, DeviceSpace>, label_->c_str());
+    detail::Allocation a = detail::allocate(bytes(), std::is_same_v<MemorySpace, DeviceSpace>);
     owner_ = std::move(a.owner);
     checked_ = a.checked;
     data_ = static_cast<value_type*>(owner_.get());
@@ -228,9 +228,10 @@ typename V::DeviceMirror create_device_mirror_view(const V& h) {
       h.label(), h.extent(0), V::rank > 1 ? h.extent(1) : 0, V::rank > 2 ? h.extent(2) : 0);
 }
 
-namespace detail {
+/// Copies src into dst: same rank, value type and extents; any layouts and memory spaces (the one
+/// way data moves between host and device).
 template <class D1, class L1, class M1, class D2, class L2, class M2>
-void copy_values(const View<D1, L1, M1>& dst, const View<D2, L2, M2>& src) {
+void deep_copy(const View<D1, L1, M1>& dst, const View<D2, L2, M2>& src) {
   static_assert(View<D1, L1, M1>::rank == View<D2, L2, M2>::rank, "deep_copy: ranks differ");
   static_assert(std::is_same_v<typename View<D1, L1, M1>::non_const_value_type,
                                typename View<D2, L2, M2>::non_const_value_type>,
@@ -240,7 +241,7 @@ void copy_values(const View<D1, L1, M1>& dst, const View<D2, L2, M2>& src) {
       throw std::invalid_argument("deep_copy: extents of '" + dst.label() + "' and '" +
                                   src.label() + "' differ");
   if (dst.data() == src.data()) return;  // a mirror of host-accessible data: nothing to move
-  DeviceAccess access;                   // checked device memory opens for the copy only
+  detail::DeviceAccess access;           // checked device memory opens for the copy only
   if constexpr (std::is_same_v<L1, L2>) {
     if (src.size() > 0)
       std::memcpy(static_cast<void*>(dst.data()), src.data(),
@@ -255,14 +256,6 @@ void copy_values(const View<D1, L1, M1>& dst, const View<D2, L2, M2>& src) {
         }
   }
 }
-}  // namespace detail
-
-/// Copies src into dst: same rank, value type and extents; any layouts and memory spaces (the one
-/// way data moves between host and device).
-template <class D1, class L1, class M1, class D2, class L2, class M2>
-void deep_copy(const View<D1, L1, M1>& dst, const View<D2, L2, M2>& src) {
-  detail::copy_values(dst, src);
-}
 
 /// Fills every value of dst (in any space).
 template <class D, class L, class M>
@@ -270,6 +263,23 @@ void deep_copy(const View<D, L, M>& dst,
                const typename View<D, L, M>::non_const_value_type& value) {
   detail::DeviceAccess access;
   std::fill(dst.data(), dst.data() + dst.size(), value);
+}
+
+/// Copies n values from host memory into the rank-1 View v (through its mirror; v holds at least
+/// n values): how set-up code hands host-built tables to the kernels.
+template <class T, class L, class M>
+void copy_from_host(const View<T*, L, M>& v, const T* host, std::size_t n) {
+  const auto mirror = create_mirror_view(v);
+  if (n > 0) std::memcpy(static_cast<void*>(mirror.data()), host, n * sizeof(T));
+  deep_copy(v, mirror);
+}
+
+/// A new DeviceSpace View holding a copy of `host`.
+template <class T>
+View<T*> device_copy(const char* label, const std::vector<T>& host) {
+  View<T*> v(label, host.size());
+  copy_from_host(v, host.data(), host.size());
+  return v;
 }
 
 }  // namespace ctrfe::exec

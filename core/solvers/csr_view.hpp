@@ -7,8 +7,8 @@
 
 #include <Eigen/SparseCore>
 #include <cstddef>
-#include <cstring>
 
+#include "core/exec/kernel.hpp"
 #include "core/exec/view.hpp"
 
 namespace ctrfe::solvers {
@@ -22,15 +22,18 @@ struct CsrView {
   std::size_t rows = 0, cols = 0;
 };
 
-namespace detail {
-/// Copies `n` host values into a DeviceSpace View through its mirror.
-template <class T>
-void upload(const exec::View<T*>& device, const T* host, std::size_t n) {
-  const auto mirror = exec::create_mirror_view(device);
-  if (n > 0) std::memcpy(mirror.data(), host, n * sizeof(T));
-  exec::deep_copy(device, mirror);
+/// Row i of a CSR matrix (row pointers, column indices, values) times x, summed in storage
+/// order (so independent of threads): the body of every CSR kernel.
+template <class X>
+CTRFE_DEVICE_FUNCTION inline double row_times(const exec::View<int*>& row_ptr,
+                                              const exec::View<int*>& col,
+                                              const exec::View<double*>& val, const X& x,
+                                              std::size_t i) {
+  double s = 0.0;
+  for (auto k = std::size_t(row_ptr(i)); k < std::size_t(row_ptr(i + 1)); ++k)
+    s += val(k) * x(std::size_t(col(k)));
+  return s;
 }
-}  // namespace detail
 
 /// The device copy of a (compressed) row-major matrix.
 inline CsrView to_device(const CsrMatrix& a, const char* label) {
@@ -38,15 +41,15 @@ inline CsrView to_device(const CsrMatrix& a, const char* label) {
   const auto nnz = static_cast<std::size_t>(a.nonZeros());
   CsrView v{exec::View<int*>(label, rows + 1), exec::View<int*>(label, nnz),
             exec::View<double*>(label, nnz), rows, static_cast<std::size_t>(a.cols())};
-  detail::upload(v.row_ptr, a.outerIndexPtr(), rows + 1);
-  detail::upload(v.col, a.innerIndexPtr(), nnz);
-  detail::upload(v.val, a.valuePtr(), nnz);
+  exec::copy_from_host(v.row_ptr, a.outerIndexPtr(), rows + 1);
+  exec::copy_from_host(v.col, a.innerIndexPtr(), nnz);
+  exec::copy_from_host(v.val, a.valuePtr(), nnz);
   return v;
 }
 
 /// New values of a matrix with v's pattern.
 inline void refill_values(const CsrView& v, const CsrMatrix& a) {
-  detail::upload(v.val, a.valuePtr(), v.val.size());
+  exec::copy_from_host(v.val, a.valuePtr(), v.val.size());
 }
 
 }  // namespace ctrfe::solvers

@@ -100,6 +100,25 @@ std::string non_finite(const char* what, double value, std::size_t k) {
          ": NaN or Inf in the operator or the preconditioner";
 }
 
+/// Why CG (either form) cannot go on with (r, M r) = rho at iteration k; empty when it can.
+std::string preconditioner_breakdown(double rho, std::size_t k) {
+  if (!std::isfinite(rho)) return non_finite("r.Mr", rho, k);
+  if (!(rho > 0.0))
+    return "r.Mr = " + scientific(rho) + " <= 0 at iteration " + std::to_string(k) +
+           ": the preconditioner is not positive definite";
+  return {};
+}
+
+/// Why CG (either form) cannot go on with the curvature (p, A p) = p_ap at iteration k; empty when
+/// it can.
+std::string operator_breakdown(double p_ap, std::size_t k) {
+  if (!std::isfinite(p_ap)) return non_finite("p.Ap", p_ap, k);
+  if (!(p_ap > 0.0))
+    return "p.Ap = " + scientific(p_ap) + " <= 0 at iteration " + std::to_string(k) +
+           ": the operator is not positive definite (use Minres or Gmres)";
+  return {};
+}
+
 /// b = 0: x = 0 solves A x = 0 exactly for non-singular A, whatever the tolerances.
 template <class S>
 SolveResult zero_rhs(const Vector& x, const KrylovParameters& p) {
@@ -148,30 +167,24 @@ SolveResult Cg<S>::solve(const LinearOperator& a, const LinearOperator& m, const
   if (monitor.record(0, blas::norm2<S>(r_))) return result;
   m.apply(r_, z_);                    // z = M r
   double rho = blas::dot<S>(r_, z_);  // rho = (r, z)
-  if (!std::isfinite(rho)) return monitor.fail(non_finite("r.Mr", rho, 0));
-  if (!(rho > 0.0))
-    return monitor.fail("r.Mr = " + scientific(rho) +
-                        " <= 0 at iteration 0: the preconditioner is not positive definite");
+  if (std::string why = preconditioner_breakdown(rho, 0); !why.empty())
+    return monitor.fail(std::move(why));
   blas::copy<S>(z_, p_);  // p = z
 
   for (std::size_t k = 1;; ++k) {
     if (monitor.out_of_iterations(k - 1)) return monitor.max_iterations_reached();
     a.apply(p_, q_);                          // q = A p
     const double p_q = blas::dot<S>(p_, q_);  // (p, A p)
-    if (!std::isfinite(p_q)) return monitor.fail(non_finite("p.Ap", p_q, k));
-    if (!(p_q > 0.0))
-      return monitor.fail("p.Ap = " + scientific(p_q) + " <= 0 at iteration " + std::to_string(k) +
-                          ": the operator is not positive definite (use Minres or Gmres)");
+    if (std::string why = operator_breakdown(p_q, k); !why.empty())
+      return monitor.fail(std::move(why));
     const double alpha = rho / p_q;
     blas::axpy<S>(alpha, p_, x);    // x = x + alpha p
     blas::axpy<S>(-alpha, q_, r_);  // r = r - alpha q
     if (monitor.record(k, blas::norm2<S>(r_))) return result;
     m.apply(r_, z_);                               // z = M r
     const double rho_next = blas::dot<S>(r_, z_);  // (r_{k+1}, z_{k+1})
-    if (!std::isfinite(rho_next)) return monitor.fail(non_finite("r.Mr", rho_next, k));
-    if (!(rho_next > 0.0))
-      return monitor.fail("r.Mr = " + scientific(rho_next) + " <= 0 at iteration " +
-                          std::to_string(k) + ": the preconditioner is not positive definite");
+    if (std::string why = preconditioner_breakdown(rho_next, k); !why.empty())
+      return monitor.fail(std::move(why));
     const double beta = rho_next / rho;
     rho = rho_next;
     blas::axpby<S>(1.0, z_, beta, p_);  // p = z + beta p
@@ -232,19 +245,15 @@ SolveResult PipelinedCg<S>::solve(const LinearOperator& a, const LinearOperator&
   for (std::size_t k = 1;; ++k) {
     if (monitor.out_of_iterations(k - 1)) return monitor.max_iterations_reached();
     const double gamma = dots[0], delta = dots[1];
-    if (!std::isfinite(gamma)) return monitor.fail(non_finite("r.Mr", gamma, k - 1));
-    if (!(gamma > 0.0))
-      return monitor.fail("r.Mr = " + scientific(gamma) + " <= 0 at iteration " +
-                          std::to_string(k - 1) + ": the preconditioner is not positive definite");
+    if (std::string why = preconditioner_breakdown(gamma, k - 1); !why.empty())
+      return monitor.fail(std::move(why));
     m.apply(w, mv);   // m = M w
     a.apply(mv, nv);  // n = A m
     const bool first = k == 1;
     const double beta = first ? 0.0 : gamma / gamma_old;
     const double p_ap = first ? delta : delta - beta * gamma / alpha_old;  // (p, A p)
-    if (!std::isfinite(p_ap)) return monitor.fail(non_finite("p.Ap", p_ap, k));
-    if (!(p_ap > 0.0))
-      return monitor.fail("p.Ap = " + scientific(p_ap) + " <= 0 at iteration " + std::to_string(k) +
-                          ": the operator is not positive definite (use Minres or Gmres)");
+    if (std::string why = operator_breakdown(p_ap, k); !why.empty())
+      return monitor.fail(std::move(why));
     const double alpha = gamma / p_ap;
     exec::parallel_reduce(
         "pcg::update", exec::RangePolicy<S>(0, n),

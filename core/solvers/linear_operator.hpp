@@ -142,10 +142,7 @@ class CsrOperator final : public LinearOperator {
     exec::parallel_for(
         "csr::apply", exec::RangePolicy<ExecSpace>(0, size()),
         CTRFE_LAMBDA(row_ptr, col, val, x, y)(std::size_t i) {
-          double s = 0.0;
-          for (auto k = std::size_t(row_ptr(i)); k < std::size_t(row_ptr(i + 1)); ++k)
-            s += val(k) * x(std::size_t(col(k)));
-          y(i) = s;
+          y(i) = row_times(row_ptr, col, val, x, i);
         });
   }
 

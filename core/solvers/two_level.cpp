@@ -77,14 +77,6 @@ std::vector<std::size_t> packed_offsets(const std::vector<std::size_t>& offsets)
   return out;
 }
 
-exec::View<std::size_t*> upload_offsets(const std::vector<std::size_t>& host, const char* label) {
-  exec::View<std::size_t*> v(label, host.size());
-  const auto mirror = exec::create_mirror_view(v);
-  std::copy(host.begin(), host.end(), mirror.data());
-  exec::deep_copy(v, mirror);
-  return v;
-}
-
 }  // namespace
 
 template <class S>
@@ -107,15 +99,13 @@ VariableBlockJacobi<S>::VariableBlockJacobi(std::vector<std::size_t> offsets,
         stored_offsets_[k] + (storage_ == BlockStorage::inverse ? nk * nk : packed_row(nk));
   }
   const std::size_t total = stored_offsets_.back();
-  off_ = upload_offsets(offsets_, "variable_block_jacobi::offsets");
-  value_off_ = upload_offsets(value_offsets_, "variable_block_jacobi::value_offsets");
-  stored_off_ = upload_offsets(stored_offsets_, "variable_block_jacobi::stored_offsets");
-  std::size_t packed = 0;
-  for (std::size_t k = 0; k + 1 < offsets_.size(); ++k)
-    packed += packed_row(offsets_[k + 1] - offsets_[k]);
+  off_ = exec::device_copy("variable_block_jacobi::offsets", offsets_);
+  value_off_ = exec::device_copy("variable_block_jacobi::value_offsets", value_offsets_);
+  stored_off_ = exec::device_copy("variable_block_jacobi::stored_offsets", stored_offsets_);
   // The factor in double, where the set-up kernel computes it (each block its own stretch).
-  factor_work_ = exec::View<double*>("variable_block_jacobi::work", packed);
-  packed_off_ = upload_offsets(packed_offsets(offsets_), "variable_block_jacobi::packed_offsets");
+  const std::vector<std::size_t> packed = packed_offsets(offsets_);
+  factor_work_ = exec::View<double*>("variable_block_jacobi::work", packed.back());
+  packed_off_ = exec::device_copy("variable_block_jacobi::packed_offsets", packed);
   status_ = exec::View<int*>("variable_block_jacobi::status", num_blocks());
   if (storage_ == BlockStorage::factor_single) {
     single_ = exec::View<float*>("variable_block_jacobi::factor", total);
@@ -381,10 +371,8 @@ void TwoLevel<S>::update(const CsrMatrix& p, const CsrMatrix& ap) {
     ap_dev_ = to_device(ap_, "two_level::ap");
     pt_dev_ = to_device(pt_, "two_level::pt");
     apt_dev_ = to_device(apt_, "two_level::apt");
-    pt_map_ = exec::View<int*>("two_level::pt_map", pt_map.size());
-    apt_map_ = exec::View<int*>("two_level::apt_map", apt_map.size());
-    detail::upload(pt_map_, pt_map.data(), pt_map.size());
-    detail::upload(apt_map_, apt_map.data(), apt_map.size());
+    pt_map_ = exec::device_copy("two_level::pt_map", pt_map);
+    apt_map_ = exec::device_copy("two_level::apt_map", apt_map);
     rc_ = Vector("two_level::rc", std::size_t(nc));
     y_ = Vector("two_level::y", std::size_t(nc));
     rc_host_ = exec::create_mirror_view(rc_);
@@ -400,8 +388,8 @@ void TwoLevel<S>::update(const CsrMatrix& p, const CsrMatrix& ap) {
                           exec::View<int*>("two_level::coarse", std::size_t(coarse_.nonZeros())),
                           exec::View<double*>("two_level::coarse", std::size_t(coarse_.nonZeros())),
                           std::size_t(nc), std::size_t(nc)};
-    detail::upload(coarse_dev_.row_ptr, coarse_.outerIndexPtr(), std::size_t(nc) + 1);
-    detail::upload(coarse_dev_.col, coarse_.innerIndexPtr(), std::size_t(coarse_.nonZeros()));
+    exec::copy_from_host(coarse_dev_.row_ptr, coarse_.outerIndexPtr(), std::size_t(nc) + 1);
+    exec::copy_from_host(coarse_dev_.col, coarse_.innerIndexPtr(), std::size_t(coarse_.nonZeros()));
     llt_.analyzePattern(coarse_);
     ++analyses_;
   }
@@ -427,10 +415,7 @@ void TwoLevel<S>::coarse_solve(const Vector& fine, const CsrView& transposed,
   exec::parallel_for(
       "two_level::restrict", exec::RangePolicy<S>(0, coarse_size()),
       CTRFE_LAMBDA(row_ptr, col, val, fine, rc)(std::size_t i) {
-        double s = 0.0;
-        for (auto k = std::size_t(row_ptr(i)); k < std::size_t(row_ptr(i + 1)); ++k)
-          s += val(k) * fine(std::size_t(col(k)));
-        rc(i) = s;
+        rc(i) = row_times(row_ptr, col, val, fine, i);
       });
   exec::deep_copy(rc_host_, rc_);
   const auto nc = static_cast<Eigen::Index>(coarse_size());
@@ -453,10 +438,7 @@ void TwoLevel<S>::apply(const Vector& r, const Vector& z) const {
     exec::parallel_for(
         "two_level::prolong", exec::RangePolicy<S>(0, n),
         CTRFE_LAMBDA(p_ptr, p_col, p_val, y, z)(std::size_t i) {
-          double s = 0.0;
-          for (auto k = std::size_t(p_ptr(i)); k < std::size_t(p_ptr(i + 1)); ++k)
-            s += p_val(k) * y(std::size_t(p_col(k)));
-          z(i) += s;
+          z(i) += row_times(p_ptr, p_col, p_val, y, i);
         });
   };
   coarse_solve(r, pt_dev_, y_host_);  // y = A_c^{-1} P^T r
@@ -474,10 +456,7 @@ void TwoLevel<S>::apply(const Vector& r, const Vector& z) const {
     exec::parallel_for(
         "two_level::deflate", exec::RangePolicy<S>(0, n),
         CTRFE_LAMBDA(a_ptr, a_col, a_val, y, r, r1)(std::size_t i) {
-          double s = 0.0;
-          for (auto k = std::size_t(a_ptr(i)); k < std::size_t(a_ptr(i + 1)); ++k)
-            s += a_val(k) * y(std::size_t(a_col(k)));
-          r1(i) = r(i) - s;  // r1 = (I - A Q) r
+          r1(i) = r(i) - row_times(a_ptr, a_col, a_val, y, i);  // r1 = (I - A Q) r
         });
   }
   smoother_.apply(r1_, z);              // z = S r1

@@ -146,15 +146,6 @@ Tangent tangent(const exec::View<double**>& v1, const exec::View<double**>& v2, 
   return {Vec3(-v2(n, 0), -v2(n, 1), -v2(n, 2)), Vec3(v1(n, 0), v1(n, 1), v1(n, 2))};
 }
 
-template <class T>
-exec::View<T*> upload(const std::vector<T>& host, const char* label) {
-  exec::View<T*> v(label, host.size());
-  const auto h = exec::create_mirror_view(v);
-  std::copy(host.begin(), host.end(), h.data());
-  exec::deep_copy(v, h);
-  return v;
-}
-
 }  // namespace
 
 const char* to_string(MassKind kind) {
@@ -234,14 +225,14 @@ ShellMass::ShellMass(exec::View<double**> x0, exec::View<double**> director0,
         dt_[i] += em[e].d[l][k];
         c_[i] += em[e].c[k][l];
       }
-  device_ = {upload(row_ptr_, "shell_mass::row_ptr"),
-             upload(col_, "shell_mass::col"),
-             upload(m_, "shell_mass::m"),
-             upload(d_, "shell_mass::d"),
-             upload(dt_, "shell_mass::dt"),
-             upload(c_, "shell_mass::c"),
-             upload(lumped_mass_, "shell_mass::lumped"),
-             upload(lumped_rotary_, "shell_mass::lumped_rotary")};
+  device_ = {exec::device_copy("shell_mass::row_ptr", row_ptr_),
+             exec::device_copy("shell_mass::col", col_),
+             exec::device_copy("shell_mass::m", m_),
+             exec::device_copy("shell_mass::d", d_),
+             exec::device_copy("shell_mass::dt", dt_),
+             exec::device_copy("shell_mass::c", c_),
+             exec::device_copy("shell_mass::lumped", lumped_mass_),
+             exec::device_copy("shell_mass::lumped_rotary", lumped_rotary_)};
 }
 
 void ShellMass::apply(const ShellSystem& system, const Vector& x, const Vector& y) const {

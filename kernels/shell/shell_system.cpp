@@ -133,22 +133,12 @@ RefView reference_view(const exec::View<double***>& ref_d, const exec::View<doub
 exec::View<int*> flatten(const std::vector<std::vector<int>>& colours,
                          std::vector<std::size_t>& offsets) {
   offsets.assign(1, 0);
-  for (const auto& c : colours) offsets.push_back(offsets.back() + c.size());
-  exec::View<int*> flat("shell::colour_elements", offsets.back());
-  const auto h = exec::create_mirror_view(flat);
-  std::size_t at = 0;
-  for (const auto& c : colours)
-    for (int e : c) h(at++) = e;
-  exec::deep_copy(flat, h);
-  return flat;
-}
-
-exec::View<int*> upload(const std::vector<int>& host, const char* label) {
-  exec::View<int*> v(label, host.size());
-  const auto h = exec::create_mirror_view(v);
-  std::copy(host.begin(), host.end(), h.data());
-  exec::deep_copy(v, h);
-  return v;
+  std::vector<int> flat;
+  for (const auto& c : colours) {
+    flat.insert(flat.end(), c.begin(), c.end());
+    offsets.push_back(flat.size());
+  }
+  return exec::device_copy("shell::colour_elements", flat);
 }
 
 }  // namespace
@@ -259,9 +249,9 @@ void ShellSystem::schedule_apply() {
       first_touch[i] = static_cast<int>(first[i]);
       last_touch[i] = static_cast<int>(last[i]);
     }
-  first_touch_ = upload(first_touch, "shell::first_touch");
-  last_touch_ = upload(last_touch, "shell::last_touch");
-  untouched_ = upload(untouched, "shell::untouched");
+  first_touch_ = exec::device_copy("shell::first_touch", first_touch);
+  last_touch_ = exec::device_copy("shell::last_touch", last_touch);
+  untouched_ = exec::device_copy("shell::untouched", untouched);
 }
 
 void ShellSystem::sync_fixed() const {
