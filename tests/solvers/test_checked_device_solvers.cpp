@@ -13,7 +13,6 @@
 #include <Eigen/SparseCore>
 #include <cstddef>
 #include <functional>
-#include <random>
 #include <vector>
 
 #include "core/exec/execution_space.hpp"
@@ -23,6 +22,7 @@
 #include "core/solvers/preconditioners.hpp"
 #include "core/solvers/two_level.hpp"
 #include "tests/core/backend_fixture.hpp"
+#include "tests/solvers/vector_helpers.hpp"
 
 namespace {
 
@@ -31,6 +31,9 @@ namespace solvers = ctrfe::solvers;
 using solvers::CsrMatrix;
 using solvers::Vector;
 using Index = Eigen::Index;
+using ctrfe::test::random_vector;
+using ctrfe::test::to_eigen;
+using ctrfe::test::to_view;
 
 constexpr double kTolerance = 1e-10;
 
@@ -66,19 +69,14 @@ CsrMatrix aggregates(Index n, Index size) {
   return p;
 }
 
-/// A device Vector holding `values`, written through its mirror.
-Vector device_vector(const Eigen::VectorXd& values, const char* label) {
-  Vector v(label, std::size_t(values.size()));
-  const auto h = exec::create_mirror_view(v);
-  for (Index i = 0; i < values.size(); ++i) h(std::size_t(i)) = values(i);
-  exec::deep_copy(v, h);
-  return v;
-}
-
-Eigen::VectorXd host_copy(const Vector& v) {
-  const auto h = exec::create_mirror_view(v);
-  exec::deep_copy(h, v);
-  return Eigen::Map<const Eigen::VectorXd>(h.data(), Index(h.size()));
+/// x from solver.solve(op, m, b, x) from x = 0, on the host; the solve must converge.
+template <class Solver>
+Eigen::VectorXd solved(Solver&& solver, const solvers::LinearOperator& op,
+                       const solvers::LinearOperator& m, const Eigen::VectorXd& b) {
+  Vector x("x", op.size());
+  const auto r = solver.solve(op, m, to_view(b), x);
+  EXPECT_TRUE(r.converged) << r.reason;
+  return to_eigen(x);
 }
 
 /// One solve: builds the operator and preconditioner in the current memory mode, solves, returns
@@ -94,9 +92,7 @@ class CheckedDeviceSolvers : public exec::test::ExecStateTest {
   void SetUp() override {
     ExecStateTest::SetUp();
     a_ = grid_matrix(20);  // n = 400
-    std::mt19937_64 rng(7);
-    std::uniform_real_distribution<double> u(-1.0, 1.0);
-    b_ = Eigen::VectorXd::NullaryExpr(a_.rows(), [&] { return u(rng); });
+    b_ = random_vector(std::size_t(a_.rows()), 7);
   }
   Outcome both(const Solve& solve) {
     Outcome o;
@@ -126,10 +122,7 @@ TEST_F(CheckedDeviceSolvers, CgWithJacobi) {
   expect_solved(both([](const CsrMatrix& a, const Eigen::VectorXd& b) {
     const solvers::CsrOperator<> op(a);
     const solvers::Jacobi<> m(op.diagonal());
-    Vector x("x", op.size());
-    const auto r = solvers::Cg<>(parameters()).solve(op, m, device_vector(b, "b"), x);
-    EXPECT_TRUE(r.converged) << r.reason;
-    return host_copy(x);
+    return solved(solvers::Cg<>(parameters()), op, m, b);
   }));
 }
 
@@ -137,10 +130,7 @@ TEST_F(CheckedDeviceSolvers, PipelinedCgWithBlockJacobi) {
   expect_solved(both([](const CsrMatrix& a, const Eigen::VectorXd& b) {
     const solvers::CsrOperator<> op(a);
     const solvers::BlockJacobi<> m(op.block_diagonal(4));
-    Vector x("x", op.size());
-    const auto r = solvers::PipelinedCg<>(parameters()).solve(op, m, device_vector(b, "b"), x);
-    EXPECT_TRUE(r.converged) << r.reason;
-    return host_copy(x);
+    return solved(solvers::PipelinedCg<>(parameters()), op, m, b);
   }));
 }
 
@@ -148,10 +138,7 @@ TEST_F(CheckedDeviceSolvers, MinresWithBlockJacobi) {
   expect_solved(both([](const CsrMatrix& a, const Eigen::VectorXd& b) {
     const solvers::CsrOperator<> op(a);
     const solvers::BlockJacobi<> m(op.block_diagonal(4));
-    Vector x("x", op.size());
-    const auto r = solvers::Minres<>(parameters()).solve(op, m, device_vector(b, "b"), x);
-    EXPECT_TRUE(r.converged) << r.reason;
-    return host_copy(x);
+    return solved(solvers::Minres<>(parameters()), op, m, b);
   }));
 }
 
@@ -162,14 +149,11 @@ TEST_F(CheckedDeviceSolvers, GmresWithLuBlockJacobiOnADenseOperator) {
     const solvers::BlockJacobi<> m(
         csr.block_diagonal(5),
         solvers::BlockJacobiParameters{.factorization = solvers::BlockFactorization::lu});
-    Vector x("x", op.size());
     // A short restart: every live device allocation is re-protected per dispatch (a test
     // mode's cost), and GMRES(m) holds m + 2 vectors.
     solvers::KrylovParameters p = parameters();
     p.restart = 15;
-    const auto r = solvers::Gmres<>(p).solve(op, m, device_vector(b, "b"), x);
-    EXPECT_TRUE(r.converged) << r.reason;
-    return host_copy(x);
+    return solved(solvers::Gmres<>(p), op, m, b);
   }));
 }
 
@@ -203,10 +187,7 @@ TEST_F(CheckedDeviceSolvers, CgWithTwoLevelOverVariableBlocksInEveryStorage) {
         const CsrMatrix p = aggregates(a.rows(), 20);
         solvers::TwoLevel<> m(smoother, p, a * p, form);
         m.update(p, CsrMatrix(1.0 * (a * p)));  // the refill path: device gathers and A_c
-        Vector x("x", op.size());
-        const auto r = solvers::Cg<>(parameters()).solve(op, m, device_vector(b, "b"), x);
-        EXPECT_TRUE(r.converged) << r.reason;
-        return host_copy(x);
+        return solved(solvers::Cg<>(parameters()), op, m, b);
       }));
     }
 }

@@ -7,7 +7,6 @@
 #include <Eigen/SparseCore>
 #include <cstddef>
 #include <cstdint>
-#include <random>
 #include <vector>
 
 #include "core/exec/execution_space.hpp"
@@ -17,6 +16,7 @@
 #include "core/solvers/linear_operator.hpp"
 #include "core/solvers/preconditioners.hpp"
 #include "tests/core/backend_fixture.hpp"
+#include "tests/solvers/vector_helpers.hpp"
 
 namespace {
 
@@ -25,6 +25,9 @@ namespace solvers = ctrfe::solvers;
 using solvers::CsrMatrix;
 using solvers::Vector;
 using Index = Eigen::Index;
+using ctrfe::test::random_vector;
+using ctrfe::test::to_eigen;
+using ctrfe::test::to_view;
 
 /// A 1D chain of springs of stiffness 1 .. 2 with couplings at distance 2 and a shift 1e-3:
 /// SPD with a condition number near 4e3 at n = 600, so CG needs some hundred iterations.
@@ -46,21 +49,7 @@ CsrMatrix chain(Index n) {
   return a;
 }
 
-Vector random_vector(std::size_t n, unsigned seed) {
-  Vector v("b", n);
-  const auto h = exec::create_mirror_view(v);
-  std::mt19937_64 rng(seed);
-  std::uniform_real_distribution<double> u(-1.0, 1.0);
-  for (std::size_t i = 0; i < n; ++i) h(i) = u(rng);
-  exec::deep_copy(v, h);
-  return v;
-}
-
-Eigen::VectorXd host(const Vector& v) {
-  const auto h = exec::create_mirror_view(v);
-  exec::deep_copy(h, v);
-  return Eigen::Map<const Eigen::VectorXd>(h.data(), Index(h.size()));
-}
+Vector random_view(std::size_t n, unsigned seed) { return to_view(random_vector(n, seed)); }
 
 class PipelinedCgTest : public exec::test::ExecStateTest {
  protected:
@@ -74,7 +63,7 @@ TEST_F(PipelinedCgTest, ConvergesWhereCgDoesInTheTrueResidual) {
   const CsrMatrix a = chain(600);
   const solvers::CsrOperator<> op(a);
   const solvers::BlockJacobi<> m(op.block_diagonal(3));
-  const Vector b = random_vector(op.size(), 3);
+  const Vector b = random_view(op.size(), 3);
   for (const double tol : {1e-6, 1e-8, 1e-10}) {
     SCOPED_TRACE(tol);
     const solvers::KrylovParameters p{.relative_tolerance = tol, .max_iterations = 5000};
@@ -83,11 +72,11 @@ TEST_F(PipelinedCgTest, ConvergesWhereCgDoesInTheTrueResidual) {
     const auto pc = solvers::PipelinedCg<>(p).solve(op, m, b, x_p);
     ASSERT_TRUE(cg.converged) << cg.reason;
     ASSERT_TRUE(pc.converged) << pc.reason;
-    const Eigen::VectorXd bh = host(b);
+    const Eigen::VectorXd bh = to_eigen(b);
     // The recursive residual drifts from the true one (krylov.hpp): a factor 10 over the
     // tolerance allows it at these iteration counts.
-    EXPECT_LE((bh - a * host(x_p)).norm(), 10.0 * tol * bh.norm());
-    EXPECT_LE((bh - a * host(x_cg)).norm(), 10.0 * tol * bh.norm());
+    EXPECT_LE((bh - a * to_eigen(x_p)).norm(), 10.0 * tol * bh.norm());
+    EXPECT_LE((bh - a * to_eigen(x_cg)).norm(), 10.0 * tol * bh.norm());
     // The same Krylov iterates in exact arithmetic: the counts differ by rounding only (Ghysels
     // & Vanroose report the same counts to within a few percent on their test matrices).
     EXPECT_LE(pc.iterations, cg.iterations + cg.iterations / 20 + 2);
@@ -99,7 +88,7 @@ TEST_F(PipelinedCgTest, OneIterationIsThreeDispatches) {
   const CsrMatrix a = chain(600);
   const solvers::CsrOperator<> op(a);                    // apply: one dispatch
   const solvers::BlockJacobi<> m(op.block_diagonal(3));  // apply: one dispatch
-  const Vector b = random_vector(op.size(), 5);
+  const Vector b = random_view(op.size(), 5);
   const solvers::KrylovParameters p{.relative_tolerance = 1e-8, .max_iterations = 5000};
   Vector x("x", op.size());
   solvers::PipelinedCg<> pcg(p);
@@ -126,7 +115,7 @@ TEST_F(PipelinedCgTest, ReportsAnIndefiniteOperator) {
   const solvers::CsrOperator<> op(a);
   const solvers::IdentityOperator<> m(op.size());
   Vector x("x", op.size());
-  const auto r = solvers::PipelinedCg<>().solve(op, m, random_vector(op.size(), 9), x);
+  const auto r = solvers::PipelinedCg<>().solve(op, m, random_view(op.size(), 9), x);
   EXPECT_FALSE(r.converged);
   EXPECT_NE(r.reason.find("not positive definite"), std::string::npos) << r.reason;
 }

@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: MIT
 #pragma once
-/// Conversions between the solvers' Views and Eigen vectors, and reproducible random vectors, shared
-/// by the solver tests.
+/// Conversions between the solvers' (device) Views and Eigen vectors, and reproducible random
+/// vectors, shared by the solver tests.
 
 #include <Eigen/Dense>
 #include <random>
@@ -10,14 +10,17 @@
 
 namespace ctrfe::test {
 
+// Both go through a mirror, so they serve with the checked device on as well.
 inline solvers::Vector to_view(const Eigen::VectorXd& v) {
   solvers::Vector out("test::v", static_cast<std::size_t>(v.size()));
-  for (Eigen::Index i = 0; i < v.size(); ++i) out(static_cast<std::size_t>(i)) = v(i);
+  exec::copy_from_host(out, v.data(), static_cast<std::size_t>(v.size()));
   return out;
 }
 
 inline Eigen::VectorXd to_eigen(const solvers::Vector& v) {
-  return Eigen::Map<const Eigen::VectorXd>(v.data(), static_cast<Eigen::Index>(v.size()));
+  const auto host = exec::create_mirror_view(v);
+  exec::deep_copy(host, v);
+  return Eigen::Map<const Eigen::VectorXd>(host.data(), static_cast<Eigen::Index>(host.size()));
 }
 
 /// Uniform in [-1, 1], reproducible from the seed.
