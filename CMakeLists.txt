@@ -16,6 +16,20 @@ option(CTRFE_WERROR "Treat warnings as errors (CI)" OFF)
 option(CTRFE_BOUNDS_CHECK "Bounds-check View accesses (debug aid, slow)" OFF)
 option(CTRFE_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(CTRFE_BUILD_PERF "Build the Google Benchmark programs" ON)
+# The execution layer's backend: "native" (our Serial and OpenMP spaces, the checked device) or
+# "kokkos" (dispatch by Kokkos::parallel_for/parallel_reduce on Kokkos Views; docs/execution.md).
+# A Kokkos build compiles the device target alone and its tests (CTRFE_DEVICE_ONLY).
+set(CTRFE_BACKEND "native" CACHE STRING "Execution-layer backend: native or kokkos")
+set_property(CACHE CTRFE_BACKEND PROPERTY STRINGS native kokkos)
+if(NOT CTRFE_BACKEND MATCHES "^(native|kokkos)$")
+  message(FATAL_ERROR "CTRFE_BACKEND must be native or kokkos, not '${CTRFE_BACKEND}'")
+endif()
+option(CTRFE_DEVICE_ONLY "Build only the device target (kernels, operators, solvers) and its tests"
+       OFF)
+if(CTRFE_BACKEND STREQUAL "kokkos")
+  set(CTRFE_DEVICE_ONLY ON)
+  set(CTRFE_BUILD_PERF OFF)
+endif()
 # The instruction set to compile for, passed as -march= (x86-64-v3: AVX2 and FMA; native: this
 # machine). Empty, the default, leaves the compiler's own default: a binary that runs on any x86-64,
 # as CI machines may differ. perf/README.md ("Shell kernels") compares the two.
@@ -38,10 +52,22 @@ endif()
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(OpenMP REQUIRED COMPONENTS CXX)
-find_package(HDF5 REQUIRED COMPONENTS C)
-find_package(fcl REQUIRED)
-find_package(CLI11 REQUIRED)
-find_package(tomlplusplus REQUIRED)
+if(CTRFE_BACKEND STREQUAL "kokkos")
+  # Debian's libtrilinos-kokkos-dev (Kokkos 3.4, Serial backend). Its CMake package names include
+  # directories that do not exist (/usr/lib/include), so the headers and the library are found
+  # directly. SYSTEM: Kokkos' headers warn under C++20, and CI builds with -Werror.
+  find_path(KOKKOS_INCLUDE_DIR Kokkos_Core.hpp PATH_SUFFIXES trilinos REQUIRED)
+  find_library(KOKKOS_CORE_LIBRARY NAMES trilinos_kokkoscore kokkoscore REQUIRED)
+  add_library(ctrfe_kokkos INTERFACE)
+  target_include_directories(ctrfe_kokkos SYSTEM INTERFACE ${KOKKOS_INCLUDE_DIR})
+  target_link_libraries(ctrfe_kokkos INTERFACE ${KOKKOS_CORE_LIBRARY} ${CMAKE_DL_LIBS})
+endif()
+if(NOT CTRFE_DEVICE_ONLY)
+  find_package(HDF5 REQUIRED COMPONENTS C)
+  find_package(fcl REQUIRED)
+  find_package(CLI11 REQUIRED)
+  find_package(tomlplusplus REQUIRED)
+endif()
 # Debian's python3 is the one that sees python3-matplotlib and python3-h5py; a pyenv shim on PATH
 # would not, so the plotter is run with this interpreter.
 find_program(CTRFE_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
@@ -59,9 +85,14 @@ endif()
 
 add_subdirectory(core)
 add_subdirectory(kernels)
-add_subdirectory(contact)
-add_subdirectory(io)
-add_subdirectory(apps)
+# The device target: what a device build (Kokkos, later CUDA or HIP) compiles.
+add_library(ctrfe_device INTERFACE)
+target_link_libraries(ctrfe_device INTERFACE ctrfe_exec ctrfe_numerics ctrfe_shell)
+if(NOT CTRFE_DEVICE_ONLY)
+  add_subdirectory(contact)
+  add_subdirectory(io)
+  add_subdirectory(apps)
+endif()
 
 if(CTRFE_BUILD_TESTS)
   enable_testing()

@@ -11,14 +11,49 @@ function(ctrfe_add_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endfunction()
 
+# The device target's tests: in every build, the Kokkos one included (which runs them on Kokkos
+# Views and dispatches). The checked device is the native backend's, so its tests are native only,
+# as are the tests that need host-only code (static Newton, the time integrator).
+set(native_only "")
+if(CTRFE_BACKEND STREQUAL "native")
+  set(native_only core/test_device_memory.cpp)
+endif()
 ctrfe_add_test(test_exec SOURCES core/test_view.cpp core/test_parallel.cpp core/test_profiling.cpp
-                                core/test_device_memory.cpp support/kernel_allocation_guard.cpp
+                                ${native_only} support/kernel_allocation_guard.cpp
                LIBS ctrfe_exec)
 
 # Bounds checks are a compile-time switch: a program of its own, on the execution layer alone (the
 # View template compiled two ways in one program would break the one-definition rule).
 ctrfe_add_test(test_view_bounds SOURCES core/test_view_bounds.cpp LIBS ctrfe_exec)
 target_compile_definitions(test_view_bounds PRIVATE CTRFE_BOUNDS_CHECK=1)
+
+ctrfe_add_test(test_mesh SOURCES mesh/test_tube_mesh.cpp LIBS ctrfe_numerics)
+set(native_only "")
+if(CTRFE_BACKEND STREQUAL "native")
+  set(native_only solvers/test_sparse_direct.cpp solvers/test_checked_device_solvers.cpp)
+endif()
+# ctrfe_direct is the tests' host reference (direct solutions), not part of the device target.
+ctrfe_add_test(test_solvers
+               SOURCES solvers/test_krylov.cpp solvers/test_preconditioners.cpp
+                       solvers/test_two_level.cpp solvers/test_pipelined_cg.cpp ${native_only}
+                       support/kernel_allocation_guard.cpp
+               LIBS ctrfe_numerics ctrfe_direct)
+set(native_only "")
+if(CTRFE_BACKEND STREQUAL "native")
+  set(native_only shell/test_rod_coarse_space.cpp shell/test_shell_dynamics.cpp
+                  shell/test_checked_device_shell.cpp)
+endif()
+ctrfe_add_test(test_shell SOURCES shell/test_mitc4.cpp shell/test_shell_system.cpp
+                              shell/test_mitc6.cpp shell/test_rigid_tube.cpp shell/test_patch.cpp
+                              ${native_only} support/kernel_allocation_guard.cpp
+               LIBS ctrfe_shell)
+if(CTRFE_BACKEND STREQUAL "native")
+  target_link_libraries(test_shell PRIVATE ctrfe_kernels)
+endif()
+
+if(CTRFE_DEVICE_ONLY)
+  return()
+endif()
 
 # Kernels that must not compile: each CASE of compile_fail/kernel_captures.cpp is a target outside
 # `all`, and its test builds it and passes when the compiler stops with the expected message.
@@ -60,19 +95,6 @@ ctrfe_add_test(test_scene_fuzz SOURCES apps/test_scene_fuzz.cpp
                LIBS ctrfe_io tomlplusplus::tomlplusplus)
 add_dependencies(test_scene_fuzz ctrfe)
 target_compile_definitions(test_scene_fuzz PRIVATE CTRFE_EXE="$<TARGET_FILE:ctrfe>")
-ctrfe_add_test(test_mesh SOURCES mesh/test_tube_mesh.cpp LIBS ctrfe_core)
-ctrfe_add_test(test_solvers
-               SOURCES solvers/test_krylov.cpp solvers/test_preconditioners.cpp
-                       solvers/test_sparse_direct.cpp solvers/test_two_level.cpp
-                       solvers/test_checked_device_solvers.cpp solvers/test_pipelined_cg.cpp
-                       support/kernel_allocation_guard.cpp
-               LIBS ctrfe_core)
-ctrfe_add_test(test_shell SOURCES shell/test_mitc4.cpp shell/test_shell_system.cpp
-                              shell/test_mitc6.cpp shell/test_rigid_tube.cpp shell/test_patch.cpp
-                              shell/test_rod_coarse_space.cpp shell/test_shell_dynamics.cpp
-                              shell/test_checked_device_shell.cpp
-                              support/kernel_allocation_guard.cpp
-               LIBS ctrfe_kernels)
 ctrfe_add_test(test_verification SOURCES verification/test_verification_suite.cpp
                LIBS ctrfe_verification)
 ctrfe_add_test(test_verification_meshes SOURCES verification/test_benchmark_meshes.cpp
