@@ -8,6 +8,8 @@
 #   CTRFE_BUILD_DIR=b bash apps/setup.sh
 #   CTRFE_BUILD_DIR=build-asan CTRFE_SANITIZE=address,undefined bash apps/setup.sh
 #   CTRFE_BUILD_TARGETS="test_io test_exec" bash apps/setup.sh   # only these targets
+#   CTRFE_BUILD_DIR=build-kokkos CTRFE_BACKEND=kokkos CTRFE_NATIVE_BUILD_DIR=$PWD/build \
+#     bash apps/setup.sh          # the device target on Kokkos (docs/execution.md)
 set -euo pipefail
 
 repo=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
@@ -19,6 +21,8 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev libsuitesparse-dev
   python3-matplotlib python3-h5py python3-numpy
 )
+# The Kokkos backend: Debian's Kokkos 3.4 (Serial).
+if [[ "${CTRFE_BACKEND:-native}" == kokkos ]]; then packages+=(libtrilinos-kokkos-dev); fi
 
 missing=()
 for p in "${packages[@]}"; do
@@ -40,6 +44,12 @@ if [[ -n "${CI:-}" ]]; then cmake_args+=(-DCTRFE_WERROR=ON); fi
 # The benchmarks are left out of it: timings under a sanitizer mean nothing.
 if [[ -n "${CTRFE_SANITIZE:-}" ]]; then
   cmake_args+=(-DCTRFE_SANITIZE="$CTRFE_SANITIZE" -DCTRFE_BUILD_PERF=OFF)
+fi
+# CTRFE_BACKEND=kokkos: the device target and its tests on Kokkos (use its own CTRFE_BUILD_DIR);
+# CTRFE_NATIVE_BUILD_DIR names a native build to compare results with (BackendAgreement).
+if [[ -n "${CTRFE_BACKEND:-}" ]]; then cmake_args+=(-DCTRFE_BACKEND="$CTRFE_BACKEND"); fi
+if [[ -n "${CTRFE_NATIVE_BUILD_DIR:-}" ]]; then
+  cmake_args+=(-DCTRFE_NATIVE_BUILD_DIR="$CTRFE_NATIVE_BUILD_DIR")
 fi
 cmake "${cmake_args[@]}" >/dev/null
 # CTRFE_BUILD_TARGETS="test_io test_exec": only these targets (and what they need).

@@ -51,6 +51,20 @@ if(CTRFE_BACKEND STREQUAL "native")
   target_link_libraries(test_shell PRIVATE ctrfe_kernels)
 endif()
 
+# What the device target computes on fixed problems, printed (support/backend_fingerprint.cpp):
+# a Kokkos build compares its own with the native build's named by CTRFE_NATIVE_BUILD_DIR.
+add_executable(backend_fingerprint support/backend_fingerprint.cpp)
+target_link_libraries(backend_fingerprint PRIVATE ctrfe_device ctrfe_warnings)
+set(CTRFE_NATIVE_BUILD_DIR "" CACHE PATH
+    "A native build whose backend_fingerprint the Kokkos build's BackendAgreement test compares")
+if(CTRFE_BACKEND STREQUAL "kokkos" AND CTRFE_NATIVE_BUILD_DIR)
+  find_program(CTRFE_PYTHON NAMES python3 REQUIRED)
+  add_test(NAME BackendAgreement
+           COMMAND ${CTRFE_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/support/compare_fingerprints.py
+                   ${CTRFE_NATIVE_BUILD_DIR}/tests/backend_fingerprint
+                   $<TARGET_FILE:backend_fingerprint>)
+endif()
+
 if(CTRFE_DEVICE_ONLY)
   return()
 endif()

@@ -25,7 +25,27 @@ int OpenMP::concurrency() {
 
 void initialize(int threads) { initialize(InitArguments{.threads = threads}); }
 
+#ifdef CTRFE_KOKKOS
+namespace detail {
+void ensure_kokkos_initialized() {
+  // Never finalized: Views in static storage would be freed after Kokkos::finalize, which Kokkos
+  // reports as an error; the process's exit releases the memory.
+  static const bool once = [] {
+    if (!Kokkos::is_initialized()) Kokkos::initialize();
+    return true;
+  }();
+  (void)once;
+}
+}  // namespace detail
+#endif
+
 void initialize(const InitArguments& arguments) {
+#ifdef CTRFE_KOKKOS
+  if (arguments.checked_device)
+    throw std::invalid_argument(
+        "the checked device is the native backend's (build with CTRFE_BACKEND=native)");
+  detail::ensure_kokkos_initialized();
+#endif
   int threads = arguments.threads;
   if (threads < 0) throw std::invalid_argument("threads must be >= 0 (0 = all hardware threads)");
   if (threads == 0) threads = omp_get_num_procs();
@@ -40,7 +60,13 @@ void initialize(const InitArguments& arguments) {
 
 Backend default_backend() { return g_backend; }
 int concurrency() { return g_threads; }
-std::string backend_name() { return g_backend == Backend::serial ? "Serial" : "OpenMP"; }
+std::string backend_name() {
+#ifdef CTRFE_KOKKOS
+  return std::string("Kokkos ") + Kokkos::DefaultExecutionSpace::name();
+#else
+  return g_backend == Backend::serial ? "Serial" : "OpenMP";
+#endif
+}
 
 namespace detail {
 std::shared_ptr<const std::string> view_label(std::string label) {

@@ -20,6 +20,12 @@
 /// A dispatch allocates nothing (the reduction partials sit on the stack), takes no lock, and when
 /// profiling is off costs one relaxed load beyond the loop (profiling.hpp). With the checked
 /// device on, it opens device memory for the kernel's duration (memory_space.hpp).
+///
+/// In a Kokkos build (CTRFE_KOKKOS) every kernel dispatch, whatever space its policy names, is
+/// Kokkos::parallel_for / parallel_reduce on Kokkos' default execution space, the body wrapped in
+/// a functor (KokkosFor, KokkosReduce) and followed by a fence, so the semantics above hold there
+/// too (Kokkos' Serial reduces in index order, as the native Serial does). Host tasks stay on
+/// OpenMP: they are not kernels.
 
 #include <omp.h>
 
@@ -202,12 +208,56 @@ inline int host_task_threads() {
 
 }  // namespace detail
 
+#ifdef CTRFE_KOKKOS
+namespace detail {
+using KokkosPolicy =
+    Kokkos::RangePolicy<Kokkos::DefaultExecutionSpace, Kokkos::IndexType<std::int64_t>>;
+
+/// A kernel body as a Kokkos functor; each call marks its thread as running a kernel.
+template <class Body>
+struct KokkosFor {
+  Body body;
+  KOKKOS_INLINE_FUNCTION void operator()(const std::int64_t i) const noexcept {
+    const KernelScope scope;
+    body(static_cast<std::size_t>(i));
+  }
+};
+
+/// A reduction body as a Kokkos functor, with the Reducer's identity and join (Kokkos 3.4 joins
+/// through volatile references; the values are never volatile objects, so the casts are sound).
+template <class Body, class T, class Reducer>
+struct KokkosReduce {
+  using value_type = T;
+  Body body;
+  KOKKOS_INLINE_FUNCTION void operator()(const std::int64_t i, T& acc) const noexcept {
+    const KernelScope scope;
+    body(static_cast<std::size_t>(i), acc);
+  }
+  KOKKOS_INLINE_FUNCTION void init(T& value) const { value = Reducer::identity(); }
+  KOKKOS_INLINE_FUNCTION void join(volatile T& dst, const volatile T& src) const {
+    T joined = const_cast<const T&>(dst);
+    Reducer::join(joined, const_cast<const T&>(src));
+    const_cast<T&>(dst) = joined;
+  }
+};
+}  // namespace detail
+#endif
+
 template <class Space, class F>
 void parallel_for(const char* label, const RangePolicy<Space>& policy, const F& kernel) {
   detail::require_kernel<F>();
   if constexpr (is_kernel_v<F>) {
     detail::Dispatch dispatch(label);
     const auto& body = kernel.body;
+#ifdef CTRFE_KOKKOS
+    using Functor = detail::KokkosFor<std::remove_cvref_t<decltype(body)>>;
+    Kokkos::parallel_for(label,
+                         detail::KokkosPolicy(static_cast<std::int64_t>(policy.begin),
+                                              static_cast<std::int64_t>(policy.end)),
+                         Functor{body});
+    Kokkos::DefaultExecutionSpace().fence();
+    return;
+#endif
     detail::for_chunks(static_cast<std::int64_t>(policy.begin),
                        static_cast<std::int64_t>(policy.end), detail::dispatch_threads<Space>(),
                        [&](std::int64_t lo, std::int64_t hi) noexcept {
@@ -230,6 +280,16 @@ void parallel_reduce(const char* label, const RangePolicy<Space>& policy, const 
   if constexpr (is_kernel_v<F>) {
     detail::Dispatch dispatch(label);
     const auto& body = kernel.body;
+#ifdef CTRFE_KOKKOS
+    using Functor = detail::KokkosReduce<std::remove_cvref_t<decltype(body)>, T, Reducer<T>>;
+    T result = Reducer<T>::identity();
+    Kokkos::parallel_reduce(label,
+                            detail::KokkosPolicy(static_cast<std::int64_t>(policy.begin),
+                                                 static_cast<std::int64_t>(policy.end)),
+                            Functor{body}, result);
+    reducer.result = result;
+    return;
+#endif
     reducer.result = detail::reduce_chunks<T, Reducer<T>>(
         static_cast<std::int64_t>(policy.begin), static_cast<std::int64_t>(policy.end),
         detail::dispatch_threads<Space>(), [&](std::int64_t lo, std::int64_t hi, T& acc) noexcept {

@@ -17,6 +17,12 @@
 /// Values are trivially copyable (a device copies bytes). Bounds are checked when
 /// CTRFE_BOUNDS_CHECK is defined (debug aid): an index out of range aborts, naming the View, the
 /// index and the caller's file and line (a kernel cannot throw).
+///
+/// Backends. Natively a View owns its bytes (detail::allocate: aligned host memory, or checked
+/// device memory). In a Kokkos build (CTRFE_KOKKOS) its one member is a Kokkos::View of the same
+/// data type, layout and space (DeviceSpace: the memory space of Kokkos' default execution space),
+/// which allocates, labels, counts references, indexes, mirrors and deep-copies: the kernels then
+/// run on Kokkos Views, and the handle is exactly as copyable to a device as a Kokkos::View.
 
 #include <algorithm>
 #include <array>
@@ -31,10 +37,27 @@
 
 #include "core/exec/memory_space.hpp"
 
+#ifdef CTRFE_KOKKOS
+#include <Kokkos_Core.hpp>
+#endif
+
 namespace ctrfe::exec {
 
 struct LayoutRight {};
 struct LayoutLeft {};
+
+#ifdef CTRFE_KOKKOS
+namespace detail {
+template <class L>
+using kokkos_layout =
+    std::conditional_t<std::is_same_v<L, LayoutRight>, Kokkos::LayoutRight, Kokkos::LayoutLeft>;
+template <class M>
+using kokkos_memory_space = std::conditional_t<std::is_same_v<M, HostSpace>, Kokkos::HostSpace,
+                                               Kokkos::DefaultExecutionSpace::memory_space>;
+/// Kokkos::initialize on first use (exec::initialize, or the first View), once per process.
+void ensure_kokkos_initialized();
+}  // namespace detail
+#endif
 
 namespace detail {
 /// Value type and rank of a Kokkos data type: T* -> (T, 1), T** -> (T, 2), T*** -> (T, 3);
@@ -91,6 +114,20 @@ class View {
   View() = default;
 
   /// Allocates n0 x n1 x n2 values, zero-initialised (as Kokkos does). Unused extents must be 0.
+#ifdef CTRFE_KOKKOS
+  using kokkos_view = Kokkos::View<DataType, detail::kokkos_layout<Layout>,
+                                   detail::kokkos_memory_space<MemorySpace>>;
+
+  explicit View(const std::string& label, std::size_t n0, std::size_t n1 = 0, std::size_t n2 = 0) {
+    if ((rank < 2 && n1 != 0) || (rank < 3 && n2 != 0))
+      throw std::invalid_argument("View '" + label + "': more extents than its rank");
+    if (in_kernel()) detail::view_allocated_in_kernel(label.c_str());
+    detail::ensure_kokkos_initialized();
+    if constexpr (rank == 1) impl_ = kokkos_view(label, n0);
+    if constexpr (rank == 2) impl_ = kokkos_view(label, n0, n1);
+    if constexpr (rank == 3) impl_ = kokkos_view(label, n0, n1, n2);
+  }
+#else
   explicit View(std::string label, std::size_t n0, std::size_t n1 = 0, std::size_t n2 = 0)
       : label_(detail::view_label(std::move(label))),
         extents_{n0, rank > 1 ? n1 : 1, rank > 2 ? n2 : 1} {
@@ -102,6 +139,7 @@ class View {
     data_ = static_cast<value_type*>(owner_.get());
     set_strides();
   }
+#endif
 
   /// A View of const values from a View of the same data, layout and space (shares ownership).
   template <class OtherData>
@@ -109,18 +147,29 @@ class View {
                std::is_same_v<typename detail::DataTypeTraits<OtherData>::value_type,
                               non_const_value_type>&& detail::DataTypeTraits<OtherData>::rank ==
            rank) View(const View<OtherData, Layout, MemorySpace>& other)  // NOLINT: as Kokkos
+#ifdef CTRFE_KOKKOS
+      : impl_(other.impl_){}
+#else
       : label_(other.label_),
         owner_(other.owner_),
         data_(other.data_),
         checked_(other.checked_),
         extents_(other.extents_),
-        strides_(other.strides_) {}
+        strides_(other.strides_) {
+  }
+#endif
 
-  value_type& operator()(std::size_t i CTRFE_DETAIL_WHERE) const requires(rank == 1) {
+        value_type
+        &
+        operator()(std::size_t i CTRFE_DETAIL_WHERE) const requires(rank == 1) {
 #ifdef CTRFE_BOUNDS_CHECK
     check(0, i, where);
 #endif
+#ifdef CTRFE_KOKKOS
+    return impl_(i);
+#else
     return data_[i];
+#endif
   }
   value_type& operator()(std::size_t i, std::size_t j CTRFE_DETAIL_WHERE) const
       requires(rank == 2) {
@@ -128,7 +177,11 @@ class View {
     check(0, i, where);
     check(1, j, where);
 #endif
+#ifdef CTRFE_KOKKOS
+    return impl_(i, j);
+#else
     return data_[i * strides_[0] + j * strides_[1]];
+#endif
   }
   value_type& operator()(std::size_t i, std::size_t j, std::size_t k CTRFE_DETAIL_WHERE) const
       requires(rank == 3) {
@@ -137,9 +190,29 @@ class View {
     check(1, j, where);
     check(2, k, where);
 #endif
+#ifdef CTRFE_KOKKOS
+    return impl_(i, j, k);
+#else
     return data_[i * strides_[0] + j * strides_[1] + k * strides_[2]];
+#endif
   }
 
+#ifdef CTRFE_KOKKOS
+  std::size_t extent(int r) const {
+    return r < rank ? static_cast<std::size_t>(impl_.extent(static_cast<unsigned>(r))) : 1;
+  }
+  std::size_t stride(int r) const {
+    return r < rank ? static_cast<std::size_t>(impl_.stride(static_cast<std::size_t>(r))) : 0;
+  }
+  std::size_t size() const { return static_cast<std::size_t>(impl_.size()); }
+  value_type* data() const { return impl_.data(); }
+  std::string label() const { return impl_.label(); }
+  long use_count() const { return static_cast<long>(impl_.use_count()); }
+  bool is_allocated() const { return impl_.data() != nullptr; }
+  bool is_checked_device_memory() const { return false; }
+  /// The Kokkos::View behind this one.
+  const kokkos_view& kokkos() const { return impl_; }
+#else
   /// Extent of dimension r (1 for r >= rank, as in Kokkos).
   std::size_t extent(int r) const { return r < 3 ? extents_[static_cast<std::size_t>(r)] : 1; }
   std::size_t stride(int r) const { return r < 3 ? strides_[static_cast<std::size_t>(r)] : 0; }
@@ -154,6 +227,7 @@ class View {
   /// True when the values are checked device memory: host code reaches them only through a
   /// dispatch or deep_copy.
   bool is_checked_device_memory() const { return checked_; }
+#endif
 
  private:
   template <class, class, class>
@@ -163,6 +237,20 @@ class View {
   template <class V>
   friend typename V::DeviceMirror create_device_mirror_view(const V& h);
 
+#ifdef CTRFE_KOKKOS
+  template <class D1, class L1, class M1, class D2, class L2, class M2>
+  friend void deep_copy(const View<D1, L1, M1>& dst, const View<D2, L2, M2>& src);
+  template <class D, class L, class M>
+  friend void deep_copy(const View<D, L, M>& dst,
+                        const typename View<D, L, M>::non_const_value_type& value);
+#ifdef CTRFE_BOUNDS_CHECK
+  void check(int dim, std::size_t index, const std::source_location& where) const {
+    const std::size_t n = extent(dim);
+    if (index >= n) detail::out_of_bounds(impl_.label().c_str(), dim, index, n, where);
+  }
+#endif
+  kokkos_view impl_;
+#else
   std::size_t bytes() const { return extents_[0] * extents_[1] * extents_[2] * sizeof(value_type); }
   void set_strides() {
     if constexpr (std::is_same_v<Layout, LayoutRight>) {
@@ -197,6 +285,7 @@ class View {
   bool checked_ = false;
   std::array<std::size_t, 3> extents_{0, 1, 1};
   std::array<std::size_t, 3> strides_{0, 0, 0};
+#endif
 };
 
 template <class V>
@@ -211,10 +300,16 @@ inline constexpr bool is_view_v = is_view<std::remove_cvref_t<V>>::value;
 template <class V>
 typename V::HostMirror create_mirror_view(const V& v) {
   static_assert(is_view_v<V>);
+#ifdef CTRFE_KOKKOS
+  typename V::HostMirror m;
+  m.impl_ = Kokkos::create_mirror_view(Kokkos::HostSpace(), v.impl_);
+  return m;
+#else
   if (!v.checked_) return v.template alias_in<HostSpace>();
   return typename V::non_const_type::HostMirror(v.label() + "_mirror", v.extent(0),
                                                 V::rank > 1 ? v.extent(1) : 0,
                                                 V::rank > 2 ? v.extent(2) : 0);
+#endif
 }
 
 /// A DeviceSpace View with the extents and layout of h: h's own memory while device memory is
@@ -223,9 +318,15 @@ typename V::HostMirror create_mirror_view(const V& v) {
 template <class V>
 typename V::DeviceMirror create_device_mirror_view(const V& h) {
   static_assert(is_view_v<V>);
+#ifdef CTRFE_KOKKOS
+  typename V::DeviceMirror d;
+  d.impl_ = Kokkos::create_mirror_view(detail::kokkos_memory_space<DeviceSpace>(), h.impl_);
+  return d;
+#else
   if (!checked_device() || h.checked_) return h.template alias_in<DeviceSpace>();
   return typename V::non_const_type::DeviceMirror(
       h.label(), h.extent(0), V::rank > 1 ? h.extent(1) : 0, V::rank > 2 ? h.extent(2) : 0);
+#endif
 }
 
 /// Copies src into dst: same rank, value type and extents; any layouts and memory spaces (the one
@@ -241,7 +342,10 @@ void deep_copy(const View<D1, L1, M1>& dst, const View<D2, L2, M2>& src) {
       throw std::invalid_argument("deep_copy: extents of '" + dst.label() + "' and '" +
                                   src.label() + "' differ");
   if (dst.data() == src.data()) return;  // a mirror of host-accessible data: nothing to move
-  detail::DeviceAccess access;           // checked device memory opens for the copy only
+#ifdef CTRFE_KOKKOS
+  Kokkos::deep_copy(dst.impl_, src.impl_);
+#else
+  detail::DeviceAccess access;  // checked device memory opens for the copy only
   if constexpr (std::is_same_v<L1, L2>) {
     if (src.size() > 0)
       std::memcpy(static_cast<void*>(dst.data()), src.data(),
@@ -255,14 +359,19 @@ void deep_copy(const View<D1, L1, M1>& dst, const View<D2, L2, M2>& src) {
           if constexpr (View<D1, L1, M1>::rank == 3) dst(i, j, k) = src(i, j, k);
         }
   }
+#endif
 }
 
 /// Fills every value of dst (in any space).
 template <class D, class L, class M>
 void deep_copy(const View<D, L, M>& dst,
                const typename View<D, L, M>::non_const_value_type& value) {
+#ifdef CTRFE_KOKKOS
+  Kokkos::deep_copy(dst.impl_, value);
+#else
   detail::DeviceAccess access;
   std::fill(dst.data(), dst.data() + dst.size(), value);
+#endif
 }
 
 /// Copies n values from host memory into the rank-1 View v (through its mirror; v holds at least

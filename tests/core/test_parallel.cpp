@@ -50,8 +50,20 @@ double skewed_term(std::size_t i) { return (i < 50'000 ? 20.0 : 0.0) + term(i); 
 // Threads a dispatch of this case really uses: Serial ignores the thread count.
 template <class Case>
 constexpr int effective_threads() {
+#ifdef CTRFE_KOKKOS
+  return 1;  // every kernel runs on Kokkos' Serial space, which reduces in index order
+#else
   return std::is_same_v<typename Case::space, Serial> ? 1 : Case::threads;
+#endif
 }
+
+#ifdef CTRFE_KOKKOS
+constexpr bool kKokkos = true;  // Debian's Kokkos: the Serial backend only
+#else
+constexpr bool kKokkos = false;
+#endif
+/// The threads a kernel dispatch uses after initialize(threads).
+constexpr int kernel_threads(int threads) { return kKokkos ? 1 : threads; }
 
 // The documented reduction order: thread t sums its static chunk from the identity, the chunks
 // are joined in thread order. libgomp's schedule(static) gives thread t ceil/floor(n / nt) indices,
@@ -305,6 +317,9 @@ class ExecState : public ctrfe::exec::test::ExecStateTest {};
 
 TEST_F(ExecState, OpenMPWithTwoThreadsUsesMoreThanOneThread) {
   if (omp_get_num_procs() < 2) GTEST_SKIP() << "needs at least 2 processors";
+#ifdef CTRFE_KOKKOS
+  GTEST_SKIP() << "kernels run on Kokkos' default space (Serial in Debian's build)";
+#endif
   ctrfe::exec::initialize(2);
   constexpr std::size_t n = 1000;
   View<int*> tid("tid", n);
@@ -334,7 +349,7 @@ TEST_F(ExecState, FourThreadSumJoinsChunksInThreadOrder) {
   // a smaller machine is fine: the claim is about the order, not the speed.
   ctrfe::exec::initialize(4);
   constexpr std::size_t n = 200'003;
-  const double expected = chunked_reference_sum(n, 4, skewed_term);
+  const double expected = chunked_reference_sum(n, kernel_threads(4), skewed_term);
   double by_default = 0.0;
   double by_openmp = 0.0;
   parallel_reduce(
@@ -425,7 +440,7 @@ TEST_F(Initialize, OneThreadSelectsSerial) {
   ctrfe::exec::initialize(1);
   EXPECT_EQ(ctrfe::exec::default_backend(), Backend::serial);
   EXPECT_EQ(ctrfe::exec::concurrency(), 1);
-  EXPECT_EQ(ctrfe::exec::backend_name(), "Serial");
+  EXPECT_EQ(ctrfe::exec::backend_name(), kKokkos ? "Kokkos Serial" : "Serial");
 }
 
 TEST_F(Initialize, TwoThreadsSelectOpenMP) {
@@ -433,7 +448,8 @@ TEST_F(Initialize, TwoThreadsSelectOpenMP) {
   EXPECT_EQ(ctrfe::exec::default_backend(), Backend::openmp);
   EXPECT_EQ(ctrfe::exec::concurrency(), 2);
   EXPECT_EQ(OpenMP::concurrency(), 2);
-  EXPECT_EQ(ctrfe::exec::backend_name(), "OpenMP");
+  // Host tasks use the OpenMP threads; the kernels' backend is what backend_name() says.
+  EXPECT_EQ(ctrfe::exec::backend_name(), kKokkos ? "Kokkos Serial" : "OpenMP");
 }
 
 TEST_F(Initialize, ZeroSelectsAllProcessors) {
