@@ -322,45 +322,7 @@ void TwoLevel<S>::update(const CsrMatrix& p, const CsrMatrix& ap) {
     std::copy(ap.valuePtr(), ap.valuePtr() + ap.nonZeros(), ap_.valuePtr());
     refill_values(p_dev_, p_);
     refill_values(ap_dev_, ap_);
-    const auto gather = [](const exec::View<double*>& from, const exec::View<int*>& map,
-                           const exec::View<double*>& to) {
-      exec::parallel_for(
-          "two_level::transpose", exec::RangePolicy<S>(0, map.size()),
-          CTRFE_LAMBDA(from, map, to)(std::size_t q) { to(q) = from(std::size_t(map(q))); });
-    };
-    gather(p_dev_.val, pt_map_, pt_dev_.val);
-    gather(ap_dev_.val, apt_map_, apt_dev_.val);
-    // (A_c)_ij = sum_k (A P)_kj P_ki: row j of (A P)^T against row i of P^T, both sorted by k,
-    // merged. A_c is column-major: its column j lists the rows i.
-    const exec::View<int*> t_ptr = apt_dev_.row_ptr, t_col = apt_dev_.col;
-    const exec::View<double*> t_val = apt_dev_.val;
-    const exec::View<int*> q_ptr = pt_dev_.row_ptr, q_col = pt_dev_.col;
-    const exec::View<double*> q_val = pt_dev_.val;
-    const exec::View<int*> c_ptr = coarse_dev_.row_ptr, c_row = coarse_dev_.col;
-    const exec::View<double*> c_val = coarse_dev_.val;
-    exec::parallel_for(
-        "two_level::coarse", exec::RangePolicy<S>(0, std::size_t(nc)),
-        CTRFE_LAMBDA(t_ptr, t_col, t_val, q_ptr, q_col, q_val, c_ptr, c_row, c_val)(std::size_t j) {
-          for (auto q = std::size_t(c_ptr(j)); q < std::size_t(c_ptr(j + 1)); ++q) {
-            const auto i = std::size_t(c_row(q));
-            auto a = std::size_t(t_ptr(j)), b = std::size_t(q_ptr(i));
-            const auto a_end = std::size_t(t_ptr(j + 1)), b_end = std::size_t(q_ptr(i + 1));
-            double s = 0.0;
-            while (a < a_end && b < b_end) {
-              if (t_col(a) < q_col(b)) {
-                ++a;
-              } else if (q_col(b) < t_col(a)) {
-                ++b;
-              } else {
-                s += t_val(a++) * q_val(b++);
-              }
-            }
-            c_val(q) = s;
-          }
-        });
-    const auto host = exec::create_mirror_view(c_val);
-    exec::deep_copy(host, c_val);
-    std::copy(host.data(), host.data() + host.size(), coarse_.valuePtr());
+    refill_coarse();
   } else {
     p_ = p;
     ap_ = ap;
@@ -394,6 +356,71 @@ void TwoLevel<S>::update(const CsrMatrix& p, const CsrMatrix& ap) {
     ++analyses_;
   }
   if (nc == 0) return;
+  factorize_coarse();
+}
+
+template <class S>
+void TwoLevel<S>::refill_coarse() {
+  const auto nc = static_cast<Eigen::Index>(coarse_size());
+  const auto gather = [](const exec::View<double*>& from, const exec::View<int*>& map,
+                         const exec::View<double*>& to) {
+    exec::parallel_for(
+        "two_level::transpose", exec::RangePolicy<S>(0, map.size()),
+        CTRFE_LAMBDA(from, map, to)(std::size_t q) { to(q) = from(std::size_t(map(q))); });
+  };
+  gather(p_dev_.val, pt_map_, pt_dev_.val);
+  gather(ap_dev_.val, apt_map_, apt_dev_.val);
+  // (A_c)_ij = sum_k (A P)_kj P_ki: row j of (A P)^T against row i of P^T, both sorted by k,
+  // merged. A_c is column-major: its column j lists the rows i.
+  const exec::View<int*> t_ptr = apt_dev_.row_ptr, t_col = apt_dev_.col;
+  const exec::View<double*> t_val = apt_dev_.val;
+  const exec::View<int*> q_ptr = pt_dev_.row_ptr, q_col = pt_dev_.col;
+  const exec::View<double*> q_val = pt_dev_.val;
+  const exec::View<int*> c_ptr = coarse_dev_.row_ptr, c_row = coarse_dev_.col;
+  const exec::View<double*> c_val = coarse_dev_.val;
+  exec::parallel_for(
+      "two_level::coarse", exec::RangePolicy<S>(0, std::size_t(nc)),
+      CTRFE_LAMBDA(t_ptr, t_col, t_val, q_ptr, q_col, q_val, c_ptr, c_row, c_val)(std::size_t j) {
+        for (auto q = std::size_t(c_ptr(j)); q < std::size_t(c_ptr(j + 1)); ++q) {
+          const auto i = std::size_t(c_row(q));
+          auto a = std::size_t(t_ptr(j)), b = std::size_t(q_ptr(i));
+          const auto a_end = std::size_t(t_ptr(j + 1)), b_end = std::size_t(q_ptr(i + 1));
+          double s = 0.0;
+          while (a < a_end && b < b_end) {
+            if (t_col(a) < q_col(b)) {
+              ++a;
+            } else if (q_col(b) < t_col(a)) {
+              ++b;
+            } else {
+              s += t_val(a++) * q_val(b++);
+            }
+          }
+          c_val(q) = s;
+        }
+      });
+  const auto host = exec::create_mirror_view(c_val);
+  exec::deep_copy(host, c_val);
+  std::copy(host.data(), host.data() + host.size(), coarse_.valuePtr());
+}
+
+template <class S>
+void TwoLevel<S>::update(const CsrView& p, const CsrView& ap) {
+  if (analyses_ == 0 || p.rows != p_dev_.rows || p.cols != p_dev_.cols ||
+      p.val.size() != p_dev_.val.size() || ap.rows != ap_dev_.rows || ap.cols != ap_dev_.cols ||
+      ap.val.size() != ap_dev_.val.size())
+    throw std::invalid_argument(
+        "TwoLevel::update: P and A P on the device must have the sizes and patterns of the "
+        "matrices last given on the host");
+  exec::deep_copy(p_dev_.val, p.val);
+  exec::deep_copy(ap_dev_.val, ap.val);
+  if (coarse_size() == 0) return;
+  refill_coarse();
+  factorize_coarse();
+}
+
+template <class S>
+void TwoLevel<S>::factorize_coarse() {
+  const auto nc = static_cast<Eigen::Index>(coarse_size());
   llt_.factorize(coarse_);
   if (llt_.info() != Eigen::Success)
     throw PreconditionerError(

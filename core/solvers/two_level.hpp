@@ -171,6 +171,11 @@ class TwoLevel final : public LinearOperator {
   /// keep their sparsity patterns (a Newton loop on one mesh), only values are copied and A_c is
   /// recomputed on its pattern: no allocation, and the symbolic analysis of A_c is kept.
   void update(const CsrMatrix& p, const CsrMatrix& ap);
+  /// New values of P and A P already on the device (a coarse space built there), with the
+  /// patterns of the matrices last passed to the host update: the refill path above without the
+  /// host-to-device copy.
+  /// @throws std::invalid_argument if the sizes differ from the last host update's
+  void update(const CsrView& p, const CsrView& ap);
 
   std::size_t size() const override { return static_cast<std::size_t>(p_.rows()); }
   std::size_t coarse_size() const { return static_cast<std::size_t>(p_.cols()); }
@@ -183,6 +188,11 @@ class TwoLevel final : public LinearOperator {
   void apply(const Vector& r, const Vector& z) const override;
 
  private:
+  /// The transposes and A_c on the device from P's and A P's device values, A_c's values back to
+  /// the host.
+  void refill_coarse();
+  /// The coarse Cholesky on A_c's current values; throws PreconditionerError if not SPD.
+  void factorize_coarse();
   /// y_host = A_c^{-1} T fine: T fine restricted on the device, the coarse solve on the host.
   void coarse_solve(const Vector& fine, const CsrView& transposed,
                     const Vector::HostMirror& y_host) const;

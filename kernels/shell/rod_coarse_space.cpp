@@ -65,63 +65,66 @@ RodCoarseSpace::RodCoarseSpace(const ShellSystem& system, const RodCoarseOptions
       ring_first_station_[k] = i;
       ring_stations_[k] = stations_[i] == k ? 1 : 2;
     }
+  stations_dev_ = exec::device_copy("rod::stations", stations_);
+  ring_first_station_dev_ = exec::device_copy("rod::ring_first_station", ring_first_station_);
+  centre_ = exec::View<double**>("rod::centres", L.rings, 3);
+  ring_xi_ = exec::View<double*>("rod::ring_xi", L.rings);
 
-  // Elements around each node, as e * npe + local index.
-  const exec::View<int**>& conn = system.connectivity();
+  // Elements around each node, as e * npe + local index (the set-up reads the connectivity
+  // through a mirror).
+  const auto conn = exec::create_mirror_view(system.connectivity());
+  exec::deep_copy(conn, system.connectivity());
   const std::size_t ne = conn.extent(0), npe = conn.extent(1), nn = system.nodes();
-  node_element_ptr_.assign(nn + 1, 0);
+  std::vector<int> node_element_ptr(nn + 1, 0);
   for (std::size_t e = 0; e < ne; ++e)
-    for (std::size_t a = 0; a < npe; ++a) ++node_element_ptr_[std::size_t(conn(e, a)) + 1];
-  for (std::size_t n = 0; n < nn; ++n) node_element_ptr_[n + 1] += node_element_ptr_[n];
-  node_element_.assign(std::size_t(node_element_ptr_[nn]), 0);
+    for (std::size_t a = 0; a < npe; ++a) ++node_element_ptr[std::size_t(conn(e, a)) + 1];
+  for (std::size_t n = 0; n < nn; ++n) node_element_ptr[n + 1] += node_element_ptr[n];
+  std::vector<int> node_element(static_cast<std::size_t>(node_element_ptr[nn]), 0);
   {
-    std::vector<int> fill(node_element_ptr_.begin(), node_element_ptr_.end() - 1);
+    std::vector<int> fill(node_element_ptr.begin(), node_element_ptr.end() - 1);
     for (std::size_t e = 0; e < ne; ++e)
       for (std::size_t a = 0; a < npe; ++a)
-        node_element_[std::size_t(fill[std::size_t(conn(e, a))]++)] = int(e * npe + a);
+        node_element[std::size_t(fill[std::size_t(conn(e, a))]++)] = int(e * npe + a);
   }
+  node_element_ptr_ = exec::device_copy("rod::node_element_ptr", node_element_ptr);
+  node_element_ = exec::device_copy("rod::node_element", node_element);
 
-  // Ring blocks and the elements that touch each.
+  // Ring blocks, where each block's values start, and the elements that touch each block.
   const std::size_t per_block = options_.rings_per_block * L.nodes_per_ring * kNodeDofs;
   for (std::size_t o = 0; o < system.dofs(); o += per_block) block_offsets_.push_back(o);
   block_offsets_.push_back(system.dofs());
-  block_elements_.assign(block_offsets_.size() - 1, {});
+  const std::size_t nb = block_offsets_.size() - 1;
+  std::vector<std::size_t> value_offsets(nb + 1, 0);
+  for (std::size_t b = 0; b < nb; ++b) {
+    const std::size_t m = block_offsets_[b + 1] - block_offsets_[b];
+    value_offsets[b + 1] = value_offsets[b] + m * m;
+  }
+  std::vector<std::vector<int>> block_elements(nb);
   for (std::size_t e = 0; e < ne; ++e)
     for (std::size_t a = 0; a < npe; ++a) {
-      auto& list = block_elements_[kNodeDofs * std::size_t(conn(e, a)) / per_block];
+      auto& list = block_elements[kNodeDofs * std::size_t(conn(e, a)) / per_block];
       if (list.empty() || list.back() != int(e)) list.push_back(int(e));  // e ascending
     }
+  std::vector<int> block_element_ptr(nb + 1, 0), block_element;
+  for (std::size_t b = 0; b < nb; ++b) {
+    block_element.insert(block_element.end(), block_elements[b].begin(), block_elements[b].end());
+    block_element_ptr[b + 1] = int(block_element.size());
+  }
+  block_offsets_dev_ = exec::device_copy("rod::block_offsets", block_offsets_);
+  block_value_offsets_ = exec::device_copy("rod::block_value_offsets", value_offsets);
+  block_element_ptr_ = exec::device_copy("rod::block_element_ptr", block_element_ptr);
+  block_element_ = exec::device_copy("rod::block_element", block_element);
 
   // P with every mode, then without the columns that have no free entry.
   const std::size_t modes = kModes * stations_.size();
-  auto build_pattern = [&] {
-    compact_.assign(modes, -1);
-    for (std::size_t c = 0; c < kept_.size(); ++c) compact_[kept_[c]] = long(c);
-    const auto rows = static_cast<Eigen::Index>(system.dofs());
-    p_ = solvers::CsrMatrix(rows, static_cast<Eigen::Index>(kept_.size()));
-    Eigen::VectorXi per_row = Eigen::VectorXi::Zero(rows);
-    for (std::size_t g = 0; g < system.dofs(); ++g)
-      if (!system.is_fixed(g)) per_row(Eigen::Index(g)) = int(kModes * 2);
-    p_.reserve(per_row);
-    for (std::size_t g = 0; g < system.dofs(); ++g) {
-      if (system.is_fixed(g)) continue;
-      const std::size_t k = g / kNodeDofs / L.nodes_per_ring;
-      const std::size_t first = kModes * ring_first_station_[k];
-      const std::size_t d = g % kNodeDofs;
-      for (std::size_t u = first; u < first + kModes * ring_stations_[k]; ++u)
-        if (compact_[u] >= 0 && structurally_nonzero(u % kModes, d))
-          p_.insert(Eigen::Index(g), Eigen::Index(compact_[u])) = 0.0;
-    }
-    p_.makeCompressed();
-  };
   kept_.resize(modes);
   for (std::size_t u = 0; u < modes; ++u) kept_[u] = u;
-  build_pattern();
-  ring_xi_.assign(L.rings, 0.0);
+  build_prolongation_pattern();
   fill_prolongation();
+  const solvers::CsrMatrix& p_all = prolongation();
   Eigen::VectorXd norm2 = Eigen::VectorXd::Zero(Eigen::Index(modes));
-  for (Eigen::Index r = 0; r < p_.outerSize(); ++r)
-    for (solvers::CsrMatrix::InnerIterator it(p_, r); it; ++it)
+  for (Eigen::Index r = 0; r < p_all.outerSize(); ++r)
+    for (solvers::CsrMatrix::InnerIterator it(p_all, r); it; ++it)
       norm2(it.col()) += it.value() * it.value();
   // Entries are O(1) (hat weights) or O(r) (rotations): a column below 1e-20 of the largest is
   // zero up to rounding of the cross products.
@@ -129,7 +132,7 @@ RodCoarseSpace::RodCoarseSpace(const ShellSystem& system, const RodCoarseOptions
   kept_.clear();
   for (std::size_t u = 0; u < modes; ++u)
     if (norm2(Eigen::Index(u)) > floor) kept_.push_back(u);
-  build_pattern();
+  build_prolongation_pattern();
 
   // K P: node n's rows hold the columns of every node of the elements around n: a contiguous
   // range of stations, hence of (compacted) columns.
@@ -141,8 +144,8 @@ RodCoarseSpace::RodCoarseSpace(const ShellSystem& system, const RodCoarseOptions
   Eigen::VectorXi per_row = Eigen::VectorXi::Zero(rows);
   for (std::size_t n = 0; n < nn; ++n) {
     std::size_t ulo = modes, uhi = 0;
-    for (int q = node_element_ptr_[n]; q < node_element_ptr_[n + 1]; ++q) {
-      const std::size_t e = std::size_t(node_element_[std::size_t(q)]) / npe;
+    for (int q = node_element_ptr[n]; q < node_element_ptr[n + 1]; ++q) {
+      const std::size_t e = std::size_t(node_element[std::size_t(q)]) / npe;
       for (std::size_t b = 0; b < npe; ++b) {
         const std::size_t k = std::size_t(conn(e, b)) / L.nodes_per_ring;
         ulo = std::min(ulo, kModes * ring_first_station_[k]);
@@ -163,7 +166,49 @@ RodCoarseSpace::RodCoarseSpace(const ShellSystem& system, const RodCoarseOptions
       for (long c = lo[n]; c < hi[n]; ++c) kp_.insert(Eigen::Index(g), Eigen::Index(c)) = 0.0;
     }
   kp_.makeCompressed();
+  kp_dev_ = solvers::to_device(kp_, "rod::kp");
   update();
+}
+
+void RodCoarseSpace::build_prolongation_pattern() {
+  const TubeRings& L = options_.layout;
+  const ShellSystem& system = system_;
+  const std::size_t modes = kModes * stations_.size();
+  compact_.assign(modes, -1);
+  for (std::size_t c = 0; c < kept_.size(); ++c) compact_[kept_[c]] = long(c);
+  const auto rows = static_cast<Eigen::Index>(system.dofs());
+  p_ = solvers::CsrMatrix(rows, static_cast<Eigen::Index>(kept_.size()));
+  Eigen::VectorXi per_row = Eigen::VectorXi::Zero(rows);
+  for (std::size_t g = 0; g < system.dofs(); ++g)
+    if (!system.is_fixed(g)) per_row(Eigen::Index(g)) = int(kModes * 2);
+  p_.reserve(per_row);
+  for (std::size_t g = 0; g < system.dofs(); ++g) {
+    if (system.is_fixed(g)) continue;
+    const std::size_t k = g / kNodeDofs / L.nodes_per_ring;
+    const std::size_t first = kModes * ring_first_station_[k];
+    const std::size_t d = g % kNodeDofs;
+    for (std::size_t u = first; u < first + kModes * ring_stations_[k]; ++u)
+      if (compact_[u] >= 0 && structurally_nonzero(u % kModes, d))
+        p_.insert(Eigen::Index(g), Eigen::Index(compact_[u])) = 0.0;
+  }
+  p_.makeCompressed();
+  p_dev_ = solvers::to_device(p_, "rod::p");
+  kept_dev_ = exec::device_copy("rod::kept", kept_);
+}
+
+namespace {
+/// Refreshes the host copy `a` (whose pattern is v's) from v's device values.
+const solvers::CsrMatrix& refreshed(solvers::CsrMatrix& a, const solvers::CsrView& v) {
+  const auto host = exec::create_mirror_view(v.val);
+  exec::deep_copy(host, v.val);
+  std::copy(host.data(), host.data() + host.size(), a.valuePtr());
+  return a;
+}
+}  // namespace
+
+const solvers::CsrMatrix& RodCoarseSpace::prolongation() const { return refreshed(p_, p_dev_); }
+const solvers::CsrMatrix& RodCoarseSpace::tangent_times_prolongation() const {
+  return refreshed(kp_, kp_dev_);
 }
 
 void RodCoarseSpace::update(const ShiftedTangent& a) {
@@ -174,127 +219,179 @@ void RodCoarseSpace::update(const ShiftedTangent& a) {
 
 void RodCoarseSpace::fill_prolongation() {
   const TubeRings& L = options_.layout;
-  const ShellSystem& s = system_;
-  // Ring centroids of the current geometry, and the arc length along them (the hats' variable).
-  std::vector<Eigen::Vector3d> centre(L.rings);
-  exec::host_parallel_for("rod::centroids", L.rings, [&](std::size_t k) {
-    Eigen::Vector3d c = Eigen::Vector3d::Zero();
-    for (std::size_t j = 0; j < L.nodes_per_ring; ++j) c += s.position(k * L.nodes_per_ring + j);
-    centre[k] = c / double(L.nodes_per_ring);
-  });
-  ring_xi_[0] = 0.0;
-  for (std::size_t k = 1; k < L.rings; ++k)
-    ring_xi_[k] = ring_xi_[k - 1] + (centre[k] - centre[k - 1]).norm();
-  const std::vector<std::size_t>& st = stations_;
-  const std::vector<double>& xi = ring_xi_;
-  auto weight = [&](std::size_t i, std::size_t k) {
-    if (st.size() == 1 || st[i] == k) return 1.0;
-    if (k < st[i]) return (xi[k] - xi[st[i - 1]]) / (xi[st[i]] - xi[st[i - 1]]);
-    return (xi[st[i + 1]] - xi[k]) / (xi[st[i + 1]] - xi[st[i]]);
-  };
-  const int* row_ptr = p_.outerIndexPtr();
-  const int* col = p_.innerIndexPtr();
-  double* val = p_.valuePtr();
-  const std::vector<std::size_t>& kept = kept_;
-  exec::host_parallel_for("rod::prolongation", s.nodes(), [&](std::size_t n) {
-    const std::size_t k = n / L.nodes_per_ring;
-    const Eigen::Vector3d x = s.position(n), v1 = s.frame_v1(n), v2 = s.frame_v2(n);
-    for (std::size_t d = 0; d < kNodeDofs; ++d) {
-      const std::size_t g = kNodeDofs * n + d;
-      for (int q = row_ptr[g]; q < row_ptr[g + 1]; ++q) {
-        const std::size_t u = kept[std::size_t(col[q])];
-        const std::size_t i = u / kModes, m = u % kModes;
-        const double w = weight(i, k);
-        double v = 0.0;
-        if (m < 3) {
-          v = d == m ? 1.0 : 0.0;  // translation e_m: no rotation of the director
-        } else {
-          const Eigen::Vector3d theta = Eigen::Vector3d::Unit(Eigen::Index(m - 3));
-          if (d < 3) {
-            v = theta.cross(x - centre[st[i]])(Eigen::Index(d));  // u = theta x (x - c_i)
-          } else {
-            v = theta.dot(d == 3 ? v1 : v2);  // alpha = theta . V1, beta = theta . V2
+  const std::size_t per_ring = L.nodes_per_ring;
+  // Ring centroids of the current geometry, and the arc length along them (the hats' variable):
+  // a scan over the rings in one iteration (a few hundred rings; the centroids are parallel).
+  const exec::View<double**> x = system_.positions(), centre = centre_;
+  exec::parallel_for(
+      "rod::centroids", L.rings, CTRFE_LAMBDA(x, centre, per_ring)(std::size_t k) {
+        for (std::size_t c = 0; c < 3; ++c) {
+          double sum = 0.0;
+          for (std::size_t j = 0; j < per_ring; ++j) sum += x(k * per_ring + j, c);
+          centre(k, c) = sum / double(per_ring);
+        }
+      });
+  const exec::View<double*> xi = ring_xi_;
+  const std::size_t rings = L.rings;
+  exec::parallel_for(
+      "rod::arc_length", 1, CTRFE_LAMBDA(centre, xi, rings)(std::size_t) {
+        xi(0) = 0.0;
+        for (std::size_t k = 1; k < rings; ++k) {
+          double d2 = 0.0;
+          for (std::size_t c = 0; c < 3; ++c) {
+            const double d = centre(k, c) - centre(k - 1, c);
+            d2 += d * d;
+          }
+          xi(k) = xi(k - 1) + std::sqrt(d2);
+        }
+      });
+  const exec::View<std::size_t*> st = stations_dev_, kept = kept_dev_;
+  const std::size_t n_stations = stations_.size();
+  const exec::View<double**> v1 = system_.frames_v1(), v2 = system_.frames_v2();
+  const exec::View<int*> row_ptr = p_dev_.row_ptr, col = p_dev_.col;
+  const exec::View<double*> val = p_dev_.val;
+  exec::parallel_for(
+      "rod::prolongation", system_.nodes(),
+      CTRFE_LAMBDA(x, v1, v2, centre, xi, st, n_stations, kept, row_ptr, col, val,
+                   per_ring)(std::size_t n) {
+        const std::size_t k = n / per_ring;
+        // The hat weight of station i on ring k (1 with one station).
+        const auto weight = [&](std::size_t i) {
+          if (n_stations == 1 || st(i) == k) return 1.0;
+          if (k < st(i)) return (xi(k) - xi(st(i - 1))) / (xi(st(i)) - xi(st(i - 1)));
+          return (xi(st(i + 1)) - xi(k)) / (xi(st(i + 1)) - xi(st(i)));
+        };
+        const Eigen::Vector3d xn(x(n, 0), x(n, 1), x(n, 2));
+        const Eigen::Vector3d e1(v1(n, 0), v1(n, 1), v1(n, 2)), e2(v2(n, 0), v2(n, 1), v2(n, 2));
+        for (std::size_t d = 0; d < kNodeDofs; ++d) {
+          const std::size_t g = kNodeDofs * n + d;
+          for (auto q = std::size_t(row_ptr(g)); q < std::size_t(row_ptr(g + 1)); ++q) {
+            const std::size_t u = kept(std::size_t(col(q)));
+            const std::size_t i = u / kModes, m = u % kModes;
+            double v = 0.0;
+            if (m < 3) {
+              v = d == m ? 1.0 : 0.0;  // translation e_m: no rotation of the director
+            } else {
+              const Eigen::Vector3d theta = Eigen::Vector3d::Unit(Eigen::Index(m - 3));
+              if (d < 3) {
+                const std::size_t s = st(i);
+                const Eigen::Vector3d c(centre(s, 0), centre(s, 1), centre(s, 2));
+                v = theta.cross(xn - c)(Eigen::Index(d));  // u = theta x (x - c_i)
+              } else {
+                v = theta.dot(d == 3 ? e1 : e2);  // alpha = theta . V1, beta = theta . V2
+              }
+            }
+            val(q) = weight(i) * v;
           }
         }
-        val[q] = w * v;
-      }
-    }
-  });
+      });
 }
 
 void RodCoarseSpace::fill_tangent_times_prolongation(const ShiftedTangent& st) {
-  const ShellSystem& s = system_;
-  const exec::View<int**>& conn = s.connectivity();
-  const exec::View<double***>& ke = s.element_tangents();
+  const exec::View<int**> conn = system_.connectivity();
+  const exec::View<double***> ke = system_.element_tangents();
   const std::size_t npe = conn.extent(1);
-  const int* p_ptr = p_.outerIndexPtr();
-  const int* p_col = p_.innerIndexPtr();
-  const double* p_val = p_.valuePtr();
-  const int* k_ptr = kp_.outerIndexPtr();
-  const int* k_col = kp_.innerIndexPtr();
-  double* k_val = kp_.valuePtr();
-  exec::host_parallel_for("rod::tangent_times_p", s.nodes(), [&](std::size_t n) {
-    // Every free row of node n spans the same columns [lo, lo + width).
-    std::size_t first_row = kNodeDofs * n;
-    while (first_row < kNodeDofs * n + kNodeDofs && k_ptr[first_row] == k_ptr[first_row + 1])
-      ++first_row;
-    if (first_row == kNodeDofs * n + kNodeDofs) return;  // node fully fixed
-    const int lo = k_col[k_ptr[first_row]];
-    const int width = k_ptr[first_row + 1] - k_ptr[first_row];
-    std::vector<double> acc(kNodeDofs * std::size_t(width), 0.0);
-    // (K P)_{n d, :} = sum_{e around n} sum_{free j of e} K_e(a d, j) P_{g(j), :}
-    for (int q = node_element_ptr_[n]; q < node_element_ptr_[n + 1]; ++q) {
-      const std::size_t e = std::size_t(node_element_[std::size_t(q)]) / npe;
-      const std::size_t a = std::size_t(node_element_[std::size_t(q)]) % npe;
-      for (std::size_t j = 0; j < kNodeDofs * npe; ++j) {
-        const std::size_t g = kNodeDofs * std::size_t(conn(e, j / kNodeDofs)) + j % kNodeDofs;
-        for (int r = p_ptr[g]; r < p_ptr[g + 1]; ++r) {
-          const double pv = p_val[r];
-          const std::size_t c = std::size_t(p_col[r] - lo);
-          for (std::size_t d = 0; d < kNodeDofs; ++d)
-            acc[d * std::size_t(width) + c] += ke(e, kNodeDofs * a + d, j) * pv;
+  const exec::View<int*> ne_ptr = node_element_ptr_, ne = node_element_;
+  const exec::View<int*> p_ptr = p_dev_.row_ptr, p_col = p_dev_.col;
+  const exec::View<double*> p_val = p_dev_.val;
+  const exec::View<int*> k_ptr = kp_dev_.row_ptr, k_col = kp_dev_.col;
+  const exec::View<double*> k_val = kp_dev_.val;
+  const double stiffness = st.stiffness;
+  // (K P)_{n d, :} = sum_{e around n} sum_{j of e} K_e(a d, j) P_{g(j), :}, gathered by node
+  // into node n's own rows (every free row of n spans the same columns; fixed rows are empty).
+  exec::parallel_for(
+      "rod::tangent_times_p", system_.nodes(),
+      CTRFE_LAMBDA(conn, ke, npe, ne_ptr, ne, p_ptr, p_col, p_val, k_ptr, k_col, k_val,
+                   stiffness)(std::size_t n) {
+        for (auto r = std::size_t(k_ptr(kNodeDofs * n)); r < std::size_t(k_ptr(kNodeDofs * n + 5));
+             ++r)
+          k_val(r) = 0.0;
+        for (auto q = std::size_t(ne_ptr(n)); q < std::size_t(ne_ptr(n + 1)); ++q) {
+          const std::size_t e = std::size_t(ne(q)) / npe, a = std::size_t(ne(q)) % npe;
+          for (std::size_t j = 0; j < kNodeDofs * npe; ++j) {
+            const std::size_t g = kNodeDofs * std::size_t(conn(e, j / kNodeDofs)) + j % kNodeDofs;
+            for (auto r = std::size_t(p_ptr(g)); r < std::size_t(p_ptr(g + 1)); ++r) {
+              const double pv = p_val(r);
+              for (std::size_t d = 0; d < kNodeDofs; ++d) {
+                const std::size_t row = kNodeDofs * n + d;
+                const auto first = std::size_t(k_ptr(row));
+                if (first == std::size_t(k_ptr(row + 1))) continue;  // a fixed row
+                k_val(first + std::size_t(p_col(r) - k_col(first))) +=
+                    ke(e, kNodeDofs * a + d, j) * pv;
+              }
+            }
+          }
         }
-      }
-    }
-    for (std::size_t d = 0; d < kNodeDofs; ++d) {
-      const std::size_t g = kNodeDofs * n + d;
-      for (int r = k_ptr[g]; r < k_ptr[g + 1]; ++r)
-        k_val[r] = st.stiffness * acc[d * std::size_t(width) + std::size_t(k_col[r] - lo)];
-    }
-  });
+        for (auto r = std::size_t(k_ptr(kNodeDofs * n)); r < std::size_t(k_ptr(kNodeDofs * n + 5));
+             ++r)
+          k_val(r) *= stiffness;
+      });
 }
 
-void RodCoarseSpace::add_shift_times_prolongation(const ShiftedTangent& a) {
+const solvers::CsrView& RodCoarseSpace::shift_view(const ShiftedTangent& a) const {
+  if (!a.shift) {
+    static const solvers::CsrView none{};
+    return none;
+  }
   const Eigen::SparseMatrix<double>& m = *a.shift;
   if (std::size_t(m.rows()) != system_.dofs() || std::size_t(m.cols()) != system_.dofs())
     throw std::invalid_argument("RodCoarseSpace: shift is " + std::to_string(m.rows()) + " x " +
                                 std::to_string(m.cols()) + ", expected " +
                                 std::to_string(system_.dofs()) + " square");
-  const int* p_ptr = p_.outerIndexPtr();
-  const int* p_col = p_.innerIndexPtr();
-  const double* p_val = p_.valuePtr();
-  const int* k_ptr = kp_.outerIndexPtr();
-  const int* k_col = kp_.innerIndexPtr();
-  double* k_val = kp_.valuePtr();
-  // Row i of (S P) is column i of S (S symmetric) times P. A P's pattern, fixed at construction,
-  // holds the stations of every node sharing an element with i's node, which covers S P where S
-  // couples only such nodes; an entry outside it is reported rather than dropped.
+  if (!m.isCompressed())
+    throw std::invalid_argument("RodCoarseSpace: the shift must be compressed (makeCompressed)");
+  const auto nnz = static_cast<std::size_t>(m.nonZeros());
+  const bool same = shift_dev_.rows == system_.dofs() && shift_inner_.size() == nnz &&
+                    std::equal(shift_outer_.begin(), shift_outer_.end(), m.outerIndexPtr()) &&
+                    std::equal(shift_inner_.begin(), shift_inner_.end(), m.innerIndexPtr());
+  if (!same) {
+    // S is symmetric, so its column-major arrays are its CSR arrays.
+    shift_outer_.assign(m.outerIndexPtr(), m.outerIndexPtr() + m.outerSize() + 1);
+    shift_inner_.assign(m.innerIndexPtr(), m.innerIndexPtr() + nnz);
+    shift_dev_ = solvers::CsrView{exec::device_copy("rod::shift_ptr", shift_outer_),
+                                  exec::device_copy("rod::shift_col", shift_inner_),
+                                  exec::View<double*>("rod::shift_val", nnz), system_.dofs(),
+                                  system_.dofs()};
+  }
+  exec::copy_from_host(shift_dev_.val, m.valuePtr(), nnz);
+  return shift_dev_;
+}
+
+void RodCoarseSpace::add_shift_times_prolongation(const ShiftedTangent& a) {
+  const solvers::CsrView& shift = shift_view(a);
+  const exec::View<int*> s_ptr = shift.row_ptr, s_col = shift.col;
+  const exec::View<double*> s_val = shift.val;
+  const exec::View<int*> p_ptr = p_dev_.row_ptr, p_col = p_dev_.col;
+  const exec::View<double*> p_val = p_dev_.val;
+  const exec::View<int*> k_ptr = kp_dev_.row_ptr, k_col = kp_dev_.col;
+  const exec::View<double*> k_val = kp_dev_.val;
+  // Row i of (S P) is row i of S times P. A P's pattern, fixed at construction, holds the
+  // stations of every node sharing an element with i's node, which covers S P where S couples
+  // only such nodes; an entry outside it is counted and reported rather than dropped.
   int outside = 0;
-  exec::host_parallel_reduce(
-      "rod::shift_times_p", system_.dofs(),
-      [&](std::size_t i, int& bad) {
-        if (k_ptr[i] == k_ptr[i + 1]) return;  // a fixed row: the identity's, P has no row there
-        const int* row_begin = k_col + k_ptr[i];
-        const int* row_end = k_col + k_ptr[i + 1];
-        for (Eigen::SparseMatrix<double>::InnerIterator it(m, Eigen::Index(i)); it; ++it) {
-          const auto j = std::size_t(it.index());
-          for (int r = p_ptr[j]; r < p_ptr[j + 1]; ++r) {
-            const int* c = std::lower_bound(row_begin, row_end, p_col[r]);
-            if (c == row_end || *c != p_col[r]) {
+  exec::parallel_reduce(
+      "rod::shift_times_p", exec::RangePolicy<>(0, system_.dofs()),
+      CTRFE_LAMBDA(s_ptr, s_col, s_val, p_ptr, p_col, p_val, k_ptr, k_col, k_val)(std::size_t i,
+                                                                                  int& bad) {
+        const auto begin = std::size_t(k_ptr(i)), end = std::size_t(k_ptr(i + 1));
+        if (begin == end) return;  // a fixed row: the identity's, P has no row there
+        for (auto q = std::size_t(s_ptr(i)); q < std::size_t(s_ptr(i + 1)); ++q) {
+          const auto j = std::size_t(s_col(q));
+          for (auto r = std::size_t(p_ptr(j)); r < std::size_t(p_ptr(j + 1)); ++r) {
+            // Binary search of column p_col(r) in row i of A P (its columns are sorted).
+            std::size_t lo = begin, hi = end;
+            while (lo < hi) {
+              const std::size_t mid = lo + (hi - lo) / 2;
+              if (k_col(mid) < p_col(r))
+                lo = mid + 1;
+              else
+                hi = mid;
+            }
+            if (lo == end || k_col(lo) != p_col(r)) {
               ++bad;
               continue;
             }
-            k_val[c - k_col] += it.value() * p_val[r];
+            k_val(lo) += s_val(q) * p_val(r);
           }
         }
       },
@@ -309,53 +406,60 @@ void RodCoarseSpace::add_shift_times_prolongation(const ShiftedTangent& a) {
 void RodCoarseSpace::ring_blocks(const exec::View<double*>& values,
                                  const ShiftedTangent& st) const {
   const std::size_t nb = block_offsets_.size() - 1;
-  std::vector<std::size_t> voff(nb + 1, 0);
-  for (std::size_t b = 0; b < nb; ++b) {
-    const std::size_t m = block_offsets_[b + 1] - block_offsets_[b];
-    voff[b + 1] = voff[b] + m * m;
-  }
-  if (values.size() != voff[nb])
+  if (values.size() != solvers::packed_block_size(block_offsets_))
     throw std::invalid_argument("RodCoarseSpace::ring_blocks: " + std::to_string(values.size()) +
-                                " values, expected " + std::to_string(voff[nb]));
-  const ShellSystem& s = system_;
-  const exec::View<int**>& conn = s.connectivity();
-  const exec::View<double***>& ke = s.element_tangents();
+                                " values, expected " +
+                                std::to_string(solvers::packed_block_size(block_offsets_)));
+  const solvers::CsrView& shift = shift_view(st);
+  const bool shifted = st.shift != nullptr;
+  const exec::View<int*> s_ptr = shift.row_ptr, s_col = shift.col;
+  const exec::View<double*> s_val = shift.val;
+  const exec::View<int**> conn = system_.connectivity();
+  const exec::View<double***> ke = system_.element_tangents();
+  const exec::View<char*> fixed = system_.fixed_mask();
   const std::size_t npe = conn.extent(1);
-  exec::host_parallel_for("rod::ring_blocks", nb, [&](std::size_t b) {
-    const std::size_t o = block_offsets_[b], m = block_offsets_[b + 1] - o;
-    Eigen::Map<Eigen::MatrixXd> B(values.data() + voff[b], Eigen::Index(m), Eigen::Index(m));
-    B.setZero();
-    for (int e : block_elements_[b]) {
-      const auto ue = std::size_t(e);
-      for (std::size_t a = 0; a < npe; ++a) {
-        const std::size_t ga = kNodeDofs * std::size_t(conn(ue, a));
-        if (ga < o || ga >= o + m) continue;
-        for (std::size_t c = 0; c < npe; ++c) {
-          const std::size_t gc = kNodeDofs * std::size_t(conn(ue, c));
-          if (gc < o || gc >= o + m) continue;
-          for (std::size_t i = 0; i < kNodeDofs; ++i)
-            for (std::size_t j = 0; j < kNodeDofs; ++j)
-              B(Eigen::Index(ga - o + i), Eigen::Index(gc - o + j)) +=
-                  ke(ue, kNodeDofs * a + i, kNodeDofs * c + j);
+  const exec::View<std::size_t*> off = block_offsets_dev_, voff = block_value_offsets_;
+  const exec::View<int*> be_ptr = block_element_ptr_, be = block_element_;
+  const double stiffness = st.stiffness;
+  exec::parallel_for(
+      "rod::ring_blocks", nb,
+      CTRFE_LAMBDA(values, off, voff, be_ptr, be, conn, ke, npe, fixed, stiffness, shifted, s_ptr,
+                   s_col, s_val)(std::size_t b) {
+        const std::size_t o = off(b), m = off(b + 1) - o, base = voff(b);
+        // Block b, column-major: B(i, j) = values(base + i + j m).
+        for (std::size_t q = 0; q < m * m; ++q) values(base + q) = 0.0;
+        for (auto q = std::size_t(be_ptr(b)); q < std::size_t(be_ptr(b + 1)); ++q) {
+          const auto e = std::size_t(be(q));
+          for (std::size_t a = 0; a < npe; ++a) {
+            const std::size_t ga = kNodeDofs * std::size_t(conn(e, a));
+            if (ga < o || ga >= o + m) continue;
+            for (std::size_t c = 0; c < npe; ++c) {
+              const std::size_t gc = kNodeDofs * std::size_t(conn(e, c));
+              if (gc < o || gc >= o + m) continue;
+              for (std::size_t i = 0; i < kNodeDofs; ++i)
+                for (std::size_t j = 0; j < kNodeDofs; ++j)
+                  values(base + (ga - o + i) + (gc - o + j) * m) +=
+                      ke(e, kNodeDofs * a + i, kNodeDofs * c + j);
+            }
+          }
         }
-      }
-    }
-    B *= st.stiffness;
-    if (st.shift) {
-      for (std::size_t j = o; j < o + m; ++j)
-        for (Eigen::SparseMatrix<double>::InnerIterator it(*st.shift, Eigen::Index(j)); it; ++it) {
-          const auto i = std::size_t(it.index());
-          if (i >= o && i < o + m) B(Eigen::Index(i - o), Eigen::Index(j - o)) += it.value();
-        }
-    }
-    // The masked K: identity rows and columns at fixed DOFs.
-    for (std::size_t i = 0; i < m; ++i)
-      if (s.is_fixed(o + i)) {
-        B.row(Eigen::Index(i)).setZero();
-        B.col(Eigen::Index(i)).setZero();
-        B(Eigen::Index(i), Eigen::Index(i)) = 1.0;
-      }
-  });
+        for (std::size_t q = 0; q < m * m; ++q) values(base + q) *= stiffness;
+        if (shifted)
+          for (std::size_t j = o; j < o + m; ++j)
+            for (auto q = std::size_t(s_ptr(j)); q < std::size_t(s_ptr(j + 1)); ++q) {
+              const auto i = std::size_t(s_col(q));  // S symmetric: row j lists column j
+              if (i >= o && i < o + m) values(base + (i - o) + (j - o) * m) += s_val(q);
+            }
+        // The masked K: identity rows and columns at fixed DOFs.
+        for (std::size_t i = 0; i < m; ++i)
+          if (fixed(o + i)) {
+            for (std::size_t j = 0; j < m; ++j) {
+              values(base + i + j * m) = 0.0;
+              values(base + j + i * m) = 0.0;
+            }
+            values(base + i + i * m) = 1.0;
+          }
+      });
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -384,22 +488,32 @@ RodTwoLevelPreconditioner::RodTwoLevelPreconditioner(const ShellSystem& system,
 RodTwoLevelPreconditioner::~RodTwoLevelPreconditioner() = default;
 
 exec::View<double***> RodTwoLevelPreconditioner::nodal_blocks(const ShiftedTangent& a) const {
-  exec::View<double***> blocks = system_.block_diagonal();
+  const exec::View<double***> blocks = system_.block_diagonal();
   if (a.stiffness == 1.0 && !a.shift) return blocks;
-  const std::size_t b = kNodeDofs;
-  for (std::size_t n = 0; n < blocks.extent(0); ++n)
-    for (std::size_t i = 0; i < b; ++i) {
-      if (system_.is_fixed(b * n + i)) continue;  // the identity's row and column stay
-      for (std::size_t j = 0; j < b; ++j)
-        if (!system_.is_fixed(b * n + j)) blocks(n, i, j) *= a.stiffness;
-    }
-  if (a.shift)
-    for (std::size_t j = 0; j < system_.dofs(); ++j)
-      for (Eigen::SparseMatrix<double>::InnerIterator it(*a.shift, Eigen::Index(j)); it; ++it) {
-        const auto i = std::size_t(it.index());
-        if (i / b == j / b && !system_.is_fixed(i) && !system_.is_fixed(j))
-          blocks(j / b, i % b, j % b) += it.value();
-      }
+  const solvers::CsrView& shift = coarse_.shift_view(a);
+  const bool shifted = a.shift != nullptr;
+  const exec::View<int*> s_ptr = shift.row_ptr, s_col = shift.col;
+  const exec::View<double*> s_val = shift.val;
+  const exec::View<char*> fixed = system_.fixed_mask();
+  const double stiffness = a.stiffness;
+  exec::parallel_for(
+      "rod::nodal_blocks", blocks.extent(0),
+      CTRFE_LAMBDA(blocks, fixed, stiffness, shifted, s_ptr, s_col, s_val)(std::size_t n) {
+        constexpr std::size_t b = kNodeDofs;
+        for (std::size_t i = 0; i < b; ++i) {
+          if (fixed(b * n + i)) continue;  // the identity's row and column stay
+          for (std::size_t j = 0; j < b; ++j)
+            if (!fixed(b * n + j)) blocks(n, i, j) *= stiffness;
+        }
+        if (!shifted) return;
+        for (std::size_t j = 0; j < b; ++j) {
+          if (fixed(b * n + j)) continue;
+          for (auto q = std::size_t(s_ptr(b * n + j)); q < std::size_t(s_ptr(b * n + j + 1)); ++q) {
+            const auto i = std::size_t(s_col(q));  // S symmetric: row j lists column j
+            if (i / b == n && !fixed(i)) blocks(n, i % b, j) += s_val(q);
+          }
+        }
+      });
   return blocks;
 }
 
@@ -411,7 +525,7 @@ void RodTwoLevelPreconditioner::update(const ShiftedTangent& a) {
     coarse_.ring_blocks(ring_values_, a);
     rings_->update(ring_values_);
   }
-  two_level_->update(coarse_.prolongation(), coarse_.tangent_times_prolongation());
+  two_level_->update(coarse_.prolongation_view(), coarse_.tangent_times_prolongation_view());
 }
 
 }  // namespace ctrfe::kernels

@@ -64,6 +64,7 @@
 
 #include "core/exec/view.hpp"
 #include "core/mesh/tube_mesh.hpp"
+#include "core/solvers/csr_view.hpp"
 #include "core/solvers/linear_operator.hpp"
 #include "core/solvers/preconditioners.hpp"
 #include "core/solvers/two_level.hpp"
@@ -111,8 +112,9 @@ struct ShiftedTangent {
 };
 
 /// P (rod modes) and A P of a ShellSystem (A = K, or a ShiftedTangent), patterns fixed at
-/// construction, values refilled by update(). The system must outlive the object and keep its
-/// mesh and fixed DOFs.
+/// construction (on the host), values refilled by update() on the device: kernels over rings
+/// (centroids), nodes (P, K P), DOFs (S P) and ring blocks, reading the system's Views. The
+/// system must outlive the object and keep its mesh and fixed DOFs.
 class RodCoarseSpace {
  public:
   /// @throws std::invalid_argument if the layout does not match the system's nodes, or a stride
@@ -124,10 +126,14 @@ class RodCoarseSpace {
   /// @throws std::invalid_argument if the shift couples nodes that share no element
   void update(const ShiftedTangent& a = {});
 
-  /// P, dofs x coarse_size(), row-major.
-  const solvers::CsrMatrix& prolongation() const { return p_; }
-  /// K P with the masked K (valid after update()).
-  const solvers::CsrMatrix& tangent_times_prolongation() const { return kp_; }
+  /// P, dofs x coarse_size(), row-major: a host copy of the device values, refreshed on each
+  /// call (set-up and tests; the preconditioner reads prolongation_view()).
+  const solvers::CsrMatrix& prolongation() const;
+  /// K P with the masked K (valid after update()); a host copy as prolongation().
+  const solvers::CsrMatrix& tangent_times_prolongation() const;
+  /// The same two on the device (the patterns of the host copies).
+  const solvers::CsrView& prolongation_view() const { return p_dev_; }
+  const solvers::CsrView& tangent_times_prolongation_view() const { return kp_dev_; }
   std::size_t coarse_size() const { return static_cast<std::size_t>(p_.cols()); }
   /// The ring index of each station.
   const std::vector<std::size_t>& stations() const { return stations_; }
@@ -140,8 +146,13 @@ class RodCoarseSpace {
   /// The masked A's ring blocks, packed for solvers::VariableBlockJacobi (valid after
   /// ShellSystem::evaluate(true); computed on each call).
   void ring_blocks(const exec::View<double*>& values, const ShiftedTangent& a = {}) const;
+  /// The shift of `a` on the device (uploaded on each call: its values change with the time
+  /// step's coefficients); an empty CsrView when a has none.
+  /// @throws std::invalid_argument if the shift is not dofs x dofs
+  const solvers::CsrView& shift_view(const ShiftedTangent& a) const;
 
  private:
+  void build_prolongation_pattern();
   void fill_prolongation();
   void fill_tangent_times_prolongation(const ShiftedTangent& a);
   void add_shift_times_prolongation(const ShiftedTangent& a);
@@ -152,11 +163,21 @@ class RodCoarseSpace {
   std::vector<std::size_t> ring_first_station_, ring_stations_;  // (ring): stations covering it
   std::vector<std::size_t> kept_;                                // (column): uncompacted mode
   std::vector<long> compact_;  // (uncompacted mode): column, or -1 if dropped
-  std::vector<int> node_element_ptr_, node_element_;  // (node): elements around, as e * npe + a
   std::vector<std::size_t> block_offsets_;
-  std::vector<std::vector<int>> block_elements_;  // (block): elements with a node in it
-  std::vector<double> ring_xi_;                   // (ring): arc length along the centroids
-  solvers::CsrMatrix p_, kp_;
+  // The kernels' tables: the same as above, and the elements around each node (as e * npe + a)
+  // and around each ring block, in CSR form.
+  exec::View<std::size_t*> stations_dev_, ring_first_station_dev_, kept_dev_;
+  exec::View<int*> node_element_ptr_, node_element_;
+  exec::View<std::size_t*> block_offsets_dev_, block_value_offsets_;
+  exec::View<int*> block_element_ptr_, block_element_;
+  exec::View<double**> centre_;        // (ring, xyz): centroid of the current geometry
+  exec::View<double*> ring_xi_;        // (ring): arc length along the centroids
+  mutable solvers::CsrMatrix p_, kp_;  // patterns, and the host copies of the values
+  solvers::CsrView p_dev_, kp_dev_;
+  // The last shift uploaded: its pattern on the host (to see whether a new one is the same) and
+  // on the device (S symmetric: its column-major arrays read as CSR).
+  mutable std::vector<int> shift_outer_, shift_inner_;
+  mutable solvers::CsrView shift_dev_;
 };
 
 /// The rod two-level preconditioner for CG on a ShellSystem's tangent: smoother (nodal or ring
@@ -182,7 +203,8 @@ class RodTwoLevelPreconditioner final : public solvers::LinearOperator {
   const solvers::TwoLevel<>& two_level() const { return *two_level_; }
 
  private:
-  /// The system's nodal blocks of A (masked), for the nodal_blocks smoother.
+  /// The system's nodal blocks of A (masked), for the nodal_blocks smoother (a kernel over
+  /// nodes).
   exec::View<double***> nodal_blocks(const ShiftedTangent& a) const;
 
   const ShellSystem& system_;

@@ -170,6 +170,11 @@ ShellSystem::ShellSystem(exec::View<double**> x0, exec::View<double**> director0
           set_row(ref_d, i, d);
         });
   }
+  host_ = {exec::create_mirror_view(x_),  exec::create_mirror_view(v_),
+           exec::create_mirror_view(v1_), exec::create_mirror_view(v2_),
+           exec::create_mirror_view(x0_), exec::create_mirror_view(d0_)};
+  exec::deep_copy(host_.x0, x0_);
+  exec::deep_copy(host_.d0, d0_);  // normalised by the kernel above
   fixed_ = exec::View<char*>("shell::fixed", dofs());
   fixed_host_ = exec::create_mirror_view(fixed_);
   const std::size_t ne = dofs_per_element();
@@ -291,6 +296,7 @@ double ShellSystem::evaluate_elements(bool with_tangent) {
 }
 
 double ShellSystem::evaluate(bool with_tangent) {
+  sync_device();
   return with_element(nodes_per_element(),
                       [&](auto n) { return evaluate_elements<decltype(n)::value>(with_tangent); });
 }
@@ -436,6 +442,7 @@ void ShellSystem::apply_tangent(const Vector& x, const Vector& y) const {
 }
 
 void ShellSystem::apply_tangent_on_the_fly(const Vector& x, const Vector& y) const {
+  sync_device();
   exec::parallel_for(
       "shell::apply_init", dofs(), CTRFE_LAMBDA(y)(std::size_t i) { y(i) = 0.0; });
   with_element(nodes_per_element(), [&](auto n) { apply_on_the_fly<decltype(n)::value>(x, y); });
@@ -538,8 +545,28 @@ Eigen::SparseMatrix<double> ShellSystem::assemble() const {
   return assembled_;
 }
 
+void ShellSystem::sync_host() const {
+  if (!host_stale_) return;
+  exec::deep_copy(host_.x, x_);
+  exec::deep_copy(host_.v, v_);
+  exec::deep_copy(host_.v1, v1_);
+  exec::deep_copy(host_.v2, v2_);
+  host_stale_ = false;
+}
+
+void ShellSystem::sync_device() const {
+  if (!device_stale_) return;
+  exec::deep_copy(x_, host_.x);
+  exec::deep_copy(v_, host_.v);
+  exec::deep_copy(v1_, host_.v1);
+  exec::deep_copy(v2_, host_.v2);
+  device_stale_ = false;
+}
+
 void ShellSystem::update(const Vector& du) {
   sync_fixed();
+  sync_device();
+  host_stale_ = true;
   const exec::View<char*> fixed = fixed_;
   const exec::View<double**> xs = x_, v = v_, v1 = v1_, v2 = v2_;
   exec::parallel_for(
@@ -566,22 +593,53 @@ void ShellSystem::update(const Vector& du) {
 
 void ShellSystem::move_node(std::size_t node, const Eigen::Matrix3d& R,
                             const Eigen::Vector3d& centre, const Eigen::Vector3d& shift) {
-  set_row(x_, node, R * (row(x0_, node) - centre) + centre + shift);
-  const Vec3 d = row(d0_, node);
+  // On the host mirror (a prescribed motion moves a few nodes, one call each); the kernels get
+  // it through sync_device.
+  sync_host();
+  const auto at = [](const exec::View<double**>::HostMirror& w, std::size_t i) {
+    return Vec3(w(i, 0), w(i, 1), w(i, 2));
+  };
+  const auto put = [](const exec::View<double**>::HostMirror& w, std::size_t i, const Vec3& a) {
+    for (std::size_t c = 0; c < 3; ++c) w(i, c) = a(long(c));
+  };
+  put(host_.x, node, R * (at(host_.x0, node) - centre) + centre + shift);
+  const Vec3 d = at(host_.d0, node);
   Vec3 e1, e2;
   shell::director_frame(d, e1, e2);
-  set_row(v_, node, R * d);
-  set_row(v1_, node, R * e1);
-  set_row(v2_, node, R * e2);
+  put(host_.v, node, R * d);
+  put(host_.v1, node, R * e1);
+  put(host_.v2, node, R * e2);
+  device_stale_ = true;
 }
 
-Eigen::Vector3d ShellSystem::position(std::size_t n) const { return row(x_, n); }
-Eigen::Vector3d ShellSystem::director(std::size_t n) const { return row(v_, n); }
-Eigen::Vector3d ShellSystem::frame_v1(std::size_t n) const { return row(v1_, n); }
-Eigen::Vector3d ShellSystem::frame_v2(std::size_t n) const { return row(v2_, n); }
-Eigen::Vector3d ShellSystem::reference_position(std::size_t n) const { return row(x0_, n); }
+namespace {
+Eigen::Vector3d host_row(const exec::View<double**>::HostMirror& w, std::size_t i) {
+  return {w(i, 0), w(i, 1), w(i, 2)};
+}
+}  // namespace
+
+Eigen::Vector3d ShellSystem::position(std::size_t n) const {
+  sync_host();
+  return host_row(host_.x, n);
+}
+Eigen::Vector3d ShellSystem::director(std::size_t n) const {
+  sync_host();
+  return host_row(host_.v, n);
+}
+Eigen::Vector3d ShellSystem::frame_v1(std::size_t n) const {
+  sync_host();
+  return host_row(host_.v1, n);
+}
+Eigen::Vector3d ShellSystem::frame_v2(std::size_t n) const {
+  sync_host();
+  return host_row(host_.v2, n);
+}
+Eigen::Vector3d ShellSystem::reference_position(std::size_t n) const {
+  return host_row(host_.x0, n);
+}
 
 ShellSystem::State ShellSystem::save() const {
+  sync_device();
   auto copy = [](const exec::View<double**>& v) {
     const auto h = exec::create_mirror_view(v);
     exec::deep_copy(h, v);
@@ -600,6 +658,8 @@ void ShellSystem::restore(const State& s) {
   put(s.v, v_);
   put(s.v1, v1_);
   put(s.v2, v2_);
+  device_stale_ = false;  // the restored state replaces whatever move_node left on the host
+  host_stale_ = true;
 }
 
 }  // namespace ctrfe::kernels

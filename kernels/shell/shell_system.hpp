@@ -101,10 +101,23 @@ class ShellSystem {
   const exec::View<int**>& connectivity() const { return conn_; }
   /// The current state (node, xyz): positions x, directors V and the nodal frames V1, V2, for
   /// kernels outside the class.
-  const exec::View<double**>& positions() const { return x_; }
-  const exec::View<double**>& directors() const { return v_; }
-  const exec::View<double**>& frames_v1() const { return v1_; }
-  const exec::View<double**>& frames_v2() const { return v2_; }
+  /// (Up to date with move_node: a node moved on the host is copied over first.)
+  const exec::View<double**>& positions() const {
+    sync_device();
+    return x_;
+  }
+  const exec::View<double**>& directors() const {
+    sync_device();
+    return v_;
+  }
+  const exec::View<double**>& frames_v1() const {
+    sync_device();
+    return v1_;
+  }
+  const exec::View<double**>& frames_v2() const {
+    sync_device();
+    return v2_;
+  }
   /// The fixed-DOF mask on the device (dof: 1 fixed), up to date with fix().
   const exec::View<char*>& fixed_mask() const {
     sync_fixed();
@@ -120,6 +133,12 @@ class ShellSystem {
   void schedule_apply();
   /// The mask on the device, after fix() changed the host's copy.
   void sync_fixed() const;
+  /// The state's host mirror from the device, if a kernel changed the state since the last copy
+  /// (the per-node getters and move_node read the mirror).
+  void sync_host() const;
+  /// The state on the device from the host mirror, if move_node changed it there (every entry
+  /// point whose kernels read the state calls this first).
+  void sync_device() const;
   template <int N>
   double evaluate_elements(bool with_tangent);
   template <int N>
@@ -133,6 +152,15 @@ class ShellSystem {
   mitc4::Material material_;
   // Current state (node, xyz).
   exec::View<double**> x_, v_, v1_, v2_;
+  // Host mirrors of the state and the reference (the same memory unless device memory is
+  // separate, as the checked device's is), and which side is behind: a two-sided View in the
+  // manner of Kokkos' DualView (modify on one side, sync before reading on the other).
+  struct HostState {
+    exec::View<double**>::HostMirror x, v, v1, v2, x0, d0;
+  };
+  mutable HostState host_;
+  mutable bool host_stale_ = true;     // a kernel changed the state after the last sync_host
+  mutable bool device_stale_ = false;  // move_node changed the host mirror after sync_device
   // The fixed-DOF mask (1: fixed) on the device and its host mirror, which fix() writes.
   exec::View<char*> fixed_;
   exec::View<char*>::HostMirror fixed_host_;

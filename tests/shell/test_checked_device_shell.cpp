@@ -3,11 +3,15 @@
 // state, reference data, element forces and tangents, mask and the vectors it is applied to are
 // protected while no kernel runs, so a host access to any of them would fault. Set-up, an update,
 // evaluate with the tangent, the internal force and residual, both tangent applies, the nodal
-// block diagonal, and the lumped and consistent mass applies must then give bitwise the results of
+// block diagonal, the lumped and consistent mass applies, and the rod two-level preconditioner
+// (its coarse space P and A P, ring or nodal blocks, a shifted tangent, set-up, update and apply),
+// nodes moved on the host (move_node) and the per-node getters
+// must then give bitwise the results of
 // the same calls with host memory (the same kernels in the same order on two threads). The mesh
 // is built before the checked device is switched on (the mesh builder fills its Views on the host).
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
 #include <Eigen/SparseCore>
 #include <cstddef>
 #include <random>
@@ -16,6 +20,7 @@
 #include "core/exec/execution_space.hpp"
 #include "core/exec/view.hpp"
 #include "core/mesh/tube_mesh.hpp"
+#include "kernels/shell/rod_coarse_space.hpp"
 #include "kernels/shell/shell_mass.hpp"
 #include "kernels/shell/shell_system.hpp"
 #include "tests/core/backend_fixture.hpp"
@@ -74,6 +79,33 @@ std::vector<std::vector<double>> run_kernels(const mesh::ShellMesh& m) {
     out.push_back({mass.kinetic_energy(s, x)});
   }
   out.push_back(host_values(s.element_tangents()));
+  // The rod two-level preconditioner of a shifted tangent K + S (S a scaled consistent mass, as a
+  // time step's effective tangent has), with either smoother, built, applied, updated, applied.
+  const kernels::ShellMass consistent(m.x, m.director, m.thickness, m.connectivity, 6.45e-9,
+                                      kernels::MassKind::consistent);
+  Eigen::SparseMatrix<double> shift = consistent.assemble(s) * 1e7;
+  shift.makeCompressed();
+  for (const auto smoother :
+       {kernels::RodSmoother::ring_blocks, kernels::RodSmoother::nodal_blocks}) {
+    const kernels::RodCoarseOptions options{
+        .layout = kernels::tube_rings(m), .station_stride = 2, .smoother = smoother};
+    kernels::RodTwoLevelPreconditioner pre(s, options, {.stiffness = 1.0, .shift = &shift});
+    pre.apply(x, y);
+    out.push_back(host_values(y));
+    pre.update({.stiffness = 0.5, .shift = &shift});
+    pre.apply(x, y);
+    out.push_back(host_values(y));
+    const auto& p = pre.coarse_space().prolongation();
+    out.emplace_back(p.valuePtr(), p.valuePtr() + p.nonZeros());
+    const auto& kp = pre.coarse_space().tangent_times_prolongation();
+    out.emplace_back(kp.valuePtr(), kp.valuePtr() + kp.nonZeros());
+  }
+  // Base nodes moved on the host (a prescribed base turn), then the kernels and the getters.
+  const Eigen::Matrix3d turn = Eigen::AngleAxisd(0.1, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  for (int n : m.node_sets.at("base"))
+    s.move_node(std::size_t(n), turn, Eigen::Vector3d::Zero(), Eigen::Vector3d(0.0, 0.0, 0.01));
+  out.push_back({s.evaluate(false), s.position(0).x(), s.director(1).y(), s.frame_v1(2).z(),
+                 s.frame_v2(3).x(), s.reference_position(4).y()});
   // The assembled tangent (through a mirror of the element matrices) and a save / restore round
   // trip through an update.
   const Eigen::SparseMatrix<double> k = s.assemble();
