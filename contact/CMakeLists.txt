@@ -10,6 +10,7 @@ add_library(ctrfe_contact
   broad_phase.cpp
   narrow_phase.cpp
   contact_laws.cpp
+  contact_rows.cpp
   tube_pair_system.cpp
   tube_pair_static.cpp
   tube_pair_setup.cpp

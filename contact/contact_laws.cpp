@@ -44,33 +44,17 @@ PenaltyResult penalty(double g, double k_p) {
   return r;
 }
 
-VelocitySplit split_velocity(const Eigen::Vector3d& v, const Eigen::Vector3d& n) {
-  VelocitySplit s;
-  s.normal = n.dot(v) * n;
-  s.tangential = v - s.normal;
-  return s;
-}
-
 DampingResult contact_damping(const Eigen::Vector3d& v_rel, const Eigen::Vector3d& n, double C_N,
                               double C_T) {
   if (!(C_N >= 0.0 && C_T >= 0.0))
     throw std::invalid_argument("contact_damping: C_N and C_T must be >= 0");
-  const VelocitySplit s = split_velocity(v_rel, n);
-  DampingResult r;
-  r.force = C_N * s.normal + C_T * s.tangential;  // eq. (14)
-  const Eigen::Matrix3d P = n * n.transpose();
-  r.dforce_dv = C_N * P + C_T * (Eigen::Matrix3d::Identity() - P);
-  return r;
+  return detail::damping_law(v_rel, n, C_N, C_T);
 }
 
 FrictionResult regularized_friction(const Eigen::Vector3d& v_T, double mu, double p, double eps_T) {
   if (!(mu >= 0.0 && p >= 0.0 && eps_T > 0.0))
     throw std::invalid_argument("regularized_friction: need mu >= 0, p >= 0, eps_T > 0");
-  const double q = std::sqrt(v_T.squaredNorm() + eps_T * eps_T);
-  FrictionResult r;
-  r.force = -(mu * p / q) * v_T;
-  r.dforce_dv = -(mu * p / q) * (Eigen::Matrix3d::Identity() - v_T * v_T.transpose() / (q * q));
-  return r;
+  return detail::friction_law(v_T, mu, p, eps_T);
 }
 
 }  // namespace ctrfe::contact

@@ -16,6 +16,9 @@
 ///   sum_a N_a v_a), split into v_N = (n . v) n and v_T = v - v_N.
 
 #include <Eigen/Core>
+#include <cmath>
+
+#include "core/exec/kernel.hpp"
 
 namespace ctrfe::contact {
 
@@ -76,7 +79,13 @@ struct VelocitySplit {
   Eigen::Vector3d normal = Eigen::Vector3d::Zero();      ///< v_N = (n . v) n
   Eigen::Vector3d tangential = Eigen::Vector3d::Zero();  ///< v_T = v - v_N
 };
-VelocitySplit split_velocity(const Eigen::Vector3d& v, const Eigen::Vector3d& n);
+CTRFE_DEVICE_FUNCTION inline VelocitySplit split_velocity(const Eigen::Vector3d& v,
+                                                          const Eigen::Vector3d& n) {
+  VelocitySplit s;
+  s.normal = n.dot(v) * n;
+  s.tangential = v - s.normal;
+  return s;
+}
 
 /// Contact damping, eq. (14) of the paper ("Finite element modeling of concentric-tube continuum
 /// robots", sec. 3.2: F_damp = C_N u'_N + C_T u'_T between the nodes in contact), here:
@@ -106,5 +115,28 @@ struct FrictionResult {
 /// @param v_T tangential relative velocity [mm/s]; mu >= 0; p >= 0 the normal force [N];
 ///        eps_T > 0 the regularising velocity [mm/s]
 FrictionResult regularized_friction(const Eigen::Vector3d& v_T, double mu, double p, double eps_T);
+
+namespace detail {
+/// contact_damping and regularized_friction without their argument checks, for the kernels (which
+/// cannot throw; ContactDissipationOptions is checked once, at construction).
+CTRFE_DEVICE_FUNCTION inline DampingResult damping_law(const Eigen::Vector3d& v_rel,
+                                                       const Eigen::Vector3d& n, double C_N,
+                                                       double C_T) {
+  const VelocitySplit s = split_velocity(v_rel, n);
+  DampingResult r;
+  r.force = C_N * s.normal + C_T * s.tangential;  // eq. (14)
+  const Eigen::Matrix3d P = n * n.transpose();
+  r.dforce_dv = C_N * P + C_T * (Eigen::Matrix3d::Identity() - P);
+  return r;
+}
+CTRFE_DEVICE_FUNCTION inline FrictionResult friction_law(const Eigen::Vector3d& v_T, double mu,
+                                                         double p, double eps_T) {
+  const double q = std::sqrt(v_T.squaredNorm() + eps_T * eps_T);
+  FrictionResult r;
+  r.force = -(mu * p / q) * v_T;
+  r.dforce_dv = -(mu * p / q) * (Eigen::Matrix3d::Identity() - v_T * v_T.transpose() / (q * q));
+  return r;
+}
+}  // namespace detail
 
 }  // namespace ctrfe::contact

@@ -7,18 +7,27 @@
 #include <string>
 #include <utility>
 
+#include "core/exec/parallel.hpp"
+
 namespace ctrfe::contact {
 
 ContactSurface::ContactSurface(const mesh::ShellMesh& mesh, SurfaceSide side)
-    : type_(mesh.type), side_(side), conn_(mesh.connectivity), thickness_(mesh.thickness) {
+    : type_(mesh.type),
+      side_(side),
+      conn_(mesh.connectivity),
+      thickness_(mesh.thickness),
+      conn_host_(exec::create_mirror_view(conn_)),
+      thickness_host_(exec::create_mirror_view(thickness_)) {
   if (mesh.nodes() == 0 || mesh.elements() == 0)
     throw std::invalid_argument("ContactSurface: empty mesh");
+  exec::deep_copy(conn_host_, conn_);
+  exec::deep_copy(thickness_host_, thickness_);
   if (conn_.extent(1) != static_cast<std::size_t>(nodes_per_face()))
     throw std::invalid_argument("ContactSurface: connectivity has " +
                                 std::to_string(conn_.extent(1)) + " nodes per element, the type " +
                                 std::to_string(nodes_per_face()));
-  for (std::size_t a = 0; a < thickness_.extent(0); ++a)
-    if (!(thickness_(a) > 0.0))
+  for (std::size_t a = 0; a < thickness_host_.extent(0); ++a)
+    if (!(thickness_host_(a) > 0.0))
       throw std::invalid_argument("ContactSurface: thickness of node " + std::to_string(a) +
                                   " is not > 0");
   // Free edges: corner edges used by one face (the tube's end rings). Keyed by the sorted corner
@@ -31,11 +40,14 @@ ContactSurface::ContactSurface(const mesh::ShellMesh& mesh, SurfaceSide side)
   };
   for (std::size_t f = 0; f < faces(); ++f)
     for (int e = 0; e < face_edges(type_); ++e) ++uses[key(f, e)];
-  free_edge_.assign(4 * faces(), 0);
+  free_edge_ = exec::View<char*>("contact::free_edges", 4 * faces());
+  free_edge_host_ = exec::create_mirror_view(free_edge_);
   for (std::size_t f = 0; f < faces(); ++f)
     for (int e = 0; e < face_edges(type_); ++e)
-      free_edge_[4 * f + static_cast<std::size_t>(e)] = uses[key(f, e)] == 1;
+      free_edge_host_(4 * f + static_cast<std::size_t>(e)) = uses[key(f, e)] == 1;
+  exec::deep_copy(free_edge_, free_edge_host_);
   y_ = exec::View<double**>("contact::surface_points", mesh.nodes(), 3);
+  y_host_ = exec::create_mirror_view(y_);
   update(mesh.x, mesh.director);
 }
 
@@ -45,10 +57,15 @@ void ContactSurface::update(const exec::View<const double**>& x,
     throw std::invalid_argument("ContactSurface::update: x and V must be (" +
                                 std::to_string(nodes()) + ", 3)");
   // y_a = x_a + sigma (t_a / 2) V_a: 3 flops per component, 72 bytes read per node.
-  for (std::size_t a = 0; a < nodes(); ++a) {
-    const double h = offset(a);
-    for (std::size_t d = 0; d < 3; ++d) y_(a, d) = x(a, d) + h * V(a, d);
-  }
+  const exec::View<double**> y = y_;
+  const exec::View<double*> t = thickness_;
+  const double half_sign = 0.5 * sign();
+  exec::parallel_for(
+      "contact::surface_points", nodes(), CTRFE_LAMBDA(x, V, y, t, half_sign)(std::size_t a) {
+        const double h = half_sign * t(a);
+        for (std::size_t d = 0; d < 3; ++d) y(a, d) = x(a, d) + h * V(a, d);
+      });
+  exec::deep_copy(y_host_, y_);  // for the broad phase and the host's readers
 }
 
 TubePairSurfaces::TubePairSurfaces(const mesh::ShellMesh& outer_tube,

@@ -29,6 +29,11 @@
 /// connectivity and thickness, which do not change, and update() recomputes y from the caller's
 /// current x and V (Views (node, xyz), the layout of kernels/shell/shell_system.hpp's state and of
 /// mesh::ShellMesh), so the contact library does not depend on kernels/.
+///
+/// Memory: y, the connectivity and the free-edge table are DeviceSpace Views (the narrow phase's
+/// kernel reads them); update() is a kernel and then copies y to a host mirror, which the host
+/// side (the FCL broad phase, point(), face()) reads. The connectivity's and thickness's mirrors
+/// are taken once. With device memory as host memory the mirrors are the same memory.
 
 #include <Eigen/Core>
 #include <cstddef>
@@ -71,25 +76,23 @@ class ContactSurface {
 
   /// (node, xyz) current surface positions y [mm].
   const exec::View<double**>& points() const { return y_; }
-  Eigen::Vector3d point(std::size_t node) const { return {y_(node, 0), y_(node, 1), y_(node, 2)}; }
+  /// The same on the host (valid after the constructor and each update()).
+  const exec::View<double**>::HostMirror& host_points() const { return y_host_; }
+  Eigen::Vector3d point(std::size_t node) const {
+    return {y_host_(node, 0), y_host_(node, 1), y_host_(node, 2)};
+  }
   /// The offset length sigma t_a / 2 [mm] of node a: dy_a/dV_a = offset(a) I.
-  double offset(std::size_t node) const { return sign() * 0.5 * thickness_(node); }
+  double offset(std::size_t node) const { return sign() * 0.5 * thickness_host_(node); }
   /// Mesh node of local node `a` of face `f`.
-  int face_node(std::size_t f, int a) const { return conn_(f, static_cast<std::size_t>(a)); }
-  /// Face f's current nodes and normal sign, for the narrow phase.
+  int face_node(std::size_t f, int a) const { return conn_host_(f, static_cast<std::size_t>(a)); }
+  /// Face f's current nodes and normal sign (on the host).
   Face face(std::size_t f) const {
-    Face F;
-    F.type = type_;
-    F.nodes = nodes_per_face();
-    F.sign = sign();
-    for (int a = 0; a < F.nodes; ++a) F.y.col(a) = point(static_cast<std::size_t>(face_node(f, a)));
-    for (int e = 0; e < face_edges(type_); ++e)
-      F.free_edge[static_cast<std::size_t>(e)] =
-          free_edge_[4 * f + static_cast<std::size_t>(e)] != 0;
-    return F;
+    return make_face(y_host_, conn_host_, free_edge_host_, f, type_, sign());
   }
   /// (face, local node) connectivity, the mesh's.
   const exec::View<int**>& connectivity() const { return conn_; }
+  /// (4 face + edge): 1 if the edge is used by this face only (the surface's free boundary).
+  const exec::View<char*>& free_edges() const { return free_edge_; }
 
  private:
   mesh::ElementType type_;
@@ -97,7 +100,11 @@ class ContactSurface {
   exec::View<int**> conn_;         // (face, local node) -> node
   exec::View<double*> thickness_;  // (node) wall [mm]
   exec::View<double**> y_;         // (node, xyz) surface positions [mm]
-  std::vector<char> free_edge_;    // (4 face + edge): the edge is used by this face only
+  exec::View<char*> free_edge_;    // (4 face + edge): the edge is used by this face only
+  exec::View<int**>::HostMirror conn_host_;
+  exec::View<double*>::HostMirror thickness_host_;
+  exec::View<double**>::HostMirror y_host_;
+  exec::View<char*>::HostMirror free_edge_host_;
 };
 
 /// A (contactor, target) role assignment: the contactor's nodes against the target's faces.

@@ -90,12 +90,13 @@ struct FaceEdge {
   Eigen::Vector2d a, b;
 };
 inline FaceEdge face_edge(mesh::ElementType type, int e) {
-  if (type == mesh::ElementType::quad4) {
-    static const Eigen::Vector2d c[4] = {{-1.0, -1.0}, {1.0, -1.0}, {1.0, 1.0}, {-1.0, 1.0}};
-    return {e, (e + 1) % 4, c[e], c[(e + 1) % 4]};
-  }
-  static const Eigen::Vector2d c[3] = {{0.0, 0.0}, {1.0, 0.0}, {0.0, 1.0}};
-  return {e, (e + 1) % 3, c[e], c[(e + 1) % 3]};
+  // Plain constant tables (no function-local statics): a kernel calls this.
+  constexpr double quad[4][2] = {{-1.0, -1.0}, {1.0, -1.0}, {1.0, 1.0}, {-1.0, 1.0}};
+  constexpr double tri[3][2] = {{0.0, 0.0}, {1.0, 0.0}, {0.0, 1.0}};
+  const bool q = type == mesh::ElementType::quad4;
+  const int n = q ? 4 : 3, e1 = (e + 1) % n;
+  const double(*c)[2] = q ? quad : tri;
+  return {e, e1, Eigen::Vector2d(c[e][0], c[e][1]), Eigen::Vector2d(c[e1][0], c[e1][1])};
 }
 
 /// One face's current nodes (columns 0 .. nodes-1 of y) and the sign of its contact normal.
@@ -115,6 +116,25 @@ struct Face {
     return v;
   }
 };
+
+/// Face f of a surface from its point, connectivity and free-edge tables (Views or their host
+/// mirrors: (node, xyz), (face, local node), (4 face + edge)): what the narrow phase's kernel and
+/// ContactSurface::face both build.
+template <class Points, class Connectivity, class FreeEdges>
+Face make_face(const Points& y, const Connectivity& conn, const FreeEdges& free_edge, std::size_t f,
+               mesh::ElementType type, double sign) {
+  Face F;
+  F.type = type;
+  F.nodes = type == mesh::ElementType::quad4 ? 4 : 6;
+  F.sign = sign;
+  for (int a = 0; a < F.nodes; ++a) {
+    const auto node = static_cast<std::size_t>(conn(f, static_cast<std::size_t>(a)));
+    for (int d = 0; d < 3; ++d) F.y(d, a) = y(node, static_cast<std::size_t>(d));
+  }
+  for (int e = 0; e < face_edges(type); ++e)
+    F.free_edge[static_cast<std::size_t>(e)] = free_edge(4 * f + static_cast<std::size_t>(e)) != 0;
+  return F;
+}
 
 /// The corners of a box containing the whole face: the box of its Bezier control net (convex hull
 /// property of the Bernstein-Bezier form; Farin, Curves and Surfaces for CAGD, on triangular

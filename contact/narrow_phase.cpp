@@ -7,6 +7,8 @@
 #include <cmath>
 #include <limits>
 
+#include "core/exec/parallel.hpp"
+
 namespace ctrfe::contact {
 
 const char* to_string(ProjectionStatus s) {
@@ -219,7 +221,7 @@ GapSecondVariation gap_second_variation(const Projection& p, const Face& face) {
   contra.col(1) = minv(1, 0) * a1 + minv(1, 1) * a2;
   // dxi / dy_b and dn / dy_b, block by block.
   for (int b = 0; b < v.count; ++b) {
-    Eigen::Matrix<double, 2, 3> rhs;  // H dxi = rhs dy_b
+    Eigen::Matrix<double, 2, 3> rhs;                                           // H dxi = rhs dy_b
     Eigen::Matrix<double, 2, 3> direct = Eigen::Matrix<double, 2, 3>::Zero();  // N_{a,alpha} n^T
     if (b == 0) {
       rhs = A;
@@ -250,64 +252,167 @@ GapSecondVariation gap_second_variation(const Projection& p, const Face& face) {
   return v;
 }
 
+namespace {
+
+// A Projection packed for the narrow phase's kernel: its reals and integers in fixed slots.
+constexpr std::size_t kReals = 23, kInts = 7;
+
+CTRFE_DEVICE_FUNCTION inline void pack(const Projection& p, const exec::View<double**>& real,
+                                       const exec::View<int**>& ints, std::size_t i) {
+  std::size_t r = 0;
+  const auto put3 = [&](const Eigen::Vector3d& v) {
+    for (int d = 0; d < 3; ++d) real(i, r++) = v(d);
+  };
+  real(i, r++) = p.xi(0);
+  real(i, r++) = p.xi(1);
+  put3(p.point);
+  put3(p.normal);
+  put3(p.tangent1);
+  put3(p.tangent2);
+  real(i, r++) = p.gap;
+  real(i, r++) = p.distance;
+  real(i, r++) = p.outside_by;
+  for (std::size_t a = 0; a < 6; ++a) real(i, r++) = p.N[a];
+  ints(i, 4) = static_cast<int>(p.status);
+  ints(i, 5) = p.iterations;
+  ints(i, 6) = p.nodes;
+}
+
+Projection unpack(const exec::View<double**>::HostMirror& real,
+                  const exec::View<int**>::HostMirror& ints, std::size_t i) {
+  Projection p;
+  std::size_t r = 0;
+  const auto get3 = [&] {
+    Eigen::Vector3d v;
+    for (int d = 0; d < 3; ++d) v(d) = real(i, r++);
+    return v;
+  };
+  p.xi(0) = real(i, r++);
+  p.xi(1) = real(i, r++);
+  p.point = get3();
+  p.normal = get3();
+  p.tangent1 = get3();
+  p.tangent2 = get3();
+  p.gap = real(i, r++);
+  p.distance = real(i, r++);
+  p.outside_by = real(i, r++);
+  for (std::size_t a = 0; a < 6; ++a) p.N[a] = real(i, r++);
+  p.status = static_cast<ProjectionStatus>(ints(i, 4));
+  p.iterations = ints(i, 5);
+  p.nodes = ints(i, 6);
+  return p;
+}
+
+}  // namespace
+
 std::vector<NodeContact> closest_faces(const ContactSurface& contactor,
                                        const ContactSurface& target,
                                        const std::vector<CandidatePair>& pairs,
                                        const ProjectionOptions& options) {
-  std::vector<NodeContact> out;
-  for (std::size_t k = 0; k < pairs.size();) {
-    NodeContact nc;
-    nc.node = pairs[k].node;
-    const Eigen::Vector3d y = contactor.point(static_cast<std::size_t>(nc.node));
-    double best_inside = std::numeric_limits<double>::infinity();
-    double best_outside = std::numeric_limits<double>::infinity();
-    std::vector<int> outside_faces;  // candidates to try project_to_boundary on
-    for (; k < pairs.size() && pairs[k].node == nc.node; ++k) {
-      const int f = pairs[k].face;
-      const Projection p = project_point(y, target.face(static_cast<std::size_t>(f)), options);
-      ++nc.candidates;
-      switch (p.status) {
-        case ProjectionStatus::inside:
-          // Several faces can hold the node (on a shared edge, or a face across the tube within
-          // the search radius): the nearest is the one it touches.
-          if (p.distance < best_inside) {
-            best_inside = p.distance;
-            nc.face = f;
-            nc.projection = p;
-          }
-          break;
-        case ProjectionStatus::boundary:  // project_point never returns it
-        case ProjectionStatus::outside:
-          outside_faces.push_back(f);
-          if (best_inside == std::numeric_limits<double>::infinity() &&
-              p.outside_by < best_outside) {
-            best_outside = p.outside_by;
-            nc.face = f;
-            nc.projection = p;
-          }
-          break;
-        case ProjectionStatus::degenerate:
-          ++nc.degenerate;
-          break;
-        case ProjectionStatus::not_converged:
-          ++nc.not_converged;
-          break;
-      }
+  // The candidates by node (pairs are sorted by node): node i's faces are
+  // faces[start[i] .. start[i + 1]), handed to a kernel over the nodes.
+  std::vector<int> node_list, start, face_list;
+  for (std::size_t k = 0; k < pairs.size(); ++k) {
+    if (node_list.empty() || pairs[k].node != node_list.back()) {
+      node_list.push_back(pairs[k].node);
+      start.push_back(static_cast<int>(k));
     }
-    if (best_inside == std::numeric_limits<double>::infinity()) {
-      // Dead zone of a convex edge or corner: the nearest interior edge point of the candidates.
-      double best_boundary = std::numeric_limits<double>::infinity();
-      for (const int f : outside_faces) {
-        const Projection p =
-            project_to_boundary(y, target.face(static_cast<std::size_t>(f)), options);
-        if (p.status == ProjectionStatus::boundary && p.distance < best_boundary) {
-          best_boundary = p.distance;
-          nc.face = f;
-          nc.projection = p;
+    face_list.push_back(pairs[k].face);
+  }
+  if (node_list.empty()) return {};
+  start.push_back(static_cast<int>(pairs.size()));
+  const std::size_t nn = node_list.size();
+  const exec::View<int*> nodes = exec::device_copy("contact::narrow_nodes", node_list);
+  const exec::View<int*> first = exec::device_copy("contact::narrow_start", start);
+  const exec::View<int*> faces = exec::device_copy("contact::narrow_faces", face_list);
+  const exec::View<int*> status("contact::narrow_status", pairs.size());
+  const exec::View<double**> real("contact::narrow_real", nn, kReals);
+  const exec::View<int**> ints("contact::narrow_ints", nn, kInts);
+  const exec::View<double**> y_c = contactor.points(), y_t = target.points();
+  const exec::View<int**> conn = target.connectivity();
+  const exec::View<char*> free_edge = target.free_edges();
+  const mesh::ElementType type = target.type();
+  const double sign = target.sign();
+  const ProjectionOptions o = options;
+  exec::parallel_for(
+      "contact::narrow_phase", nn,
+      CTRFE_LAMBDA(nodes, first, faces, status, real, ints, y_c, y_t, conn, free_edge, type, sign,
+                   o)(std::size_t i) {
+        const auto node = static_cast<std::size_t>(nodes(i));
+        const Eigen::Vector3d y(y_c(node, 0), y_c(node, 1), y_c(node, 2));
+        const double infinity = std::numeric_limits<double>::infinity();
+        double best_inside = infinity, best_outside = infinity;
+        int best_face = -1, candidates = 0, degenerate = 0, not_converged = 0;
+        Projection best;
+        const auto begin = static_cast<std::size_t>(first(i));
+        const auto end = static_cast<std::size_t>(first(i + 1));
+        for (std::size_t k = begin; k < end; ++k) {
+          const auto f = static_cast<std::size_t>(faces(k));
+          const Projection p = project_point(y, make_face(y_t, conn, free_edge, f, type, sign), o);
+          status(k) = static_cast<int>(p.status);
+          ++candidates;
+          switch (p.status) {
+            case ProjectionStatus::inside:
+              // Several faces can hold the node (on a shared edge, or a face across the tube
+              // within the search radius): the nearest is the one it touches.
+              if (p.distance < best_inside) {
+                best_inside = p.distance;
+                best_face = faces(k);
+                best = p;
+              }
+              break;
+            case ProjectionStatus::boundary:  // project_point never returns it
+            case ProjectionStatus::outside:
+              if (best_inside == infinity && p.outside_by < best_outside) {
+                best_outside = p.outside_by;
+                best_face = faces(k);
+                best = p;
+              }
+              break;
+            case ProjectionStatus::degenerate:
+              ++degenerate;
+              break;
+            case ProjectionStatus::not_converged:
+              ++not_converged;
+              break;
+          }
         }
-      }
-    }
-    out.push_back(nc);
+        if (best_inside == infinity) {
+          // Dead zone of a convex edge or corner: the nearest interior edge point of the
+          // candidates that projected outside.
+          double best_boundary = infinity;
+          for (std::size_t k = begin; k < end; ++k) {
+            const auto st = static_cast<ProjectionStatus>(status(k));
+            if (st != ProjectionStatus::outside && st != ProjectionStatus::boundary) continue;
+            const auto f = static_cast<std::size_t>(faces(k));
+            const Projection p =
+                project_to_boundary(y, make_face(y_t, conn, free_edge, f, type, sign), o);
+            if (p.status == ProjectionStatus::boundary && p.distance < best_boundary) {
+              best_boundary = p.distance;
+              best_face = faces(k);
+              best = p;
+            }
+          }
+        }
+        pack(best, real, ints, i);
+        ints(i, 0) = best_face;
+        ints(i, 1) = candidates;
+        ints(i, 2) = degenerate;
+        ints(i, 3) = not_converged;
+      });
+  const auto real_host = exec::create_mirror_view(real);
+  const auto ints_host = exec::create_mirror_view(ints);
+  exec::deep_copy(real_host, real);
+  exec::deep_copy(ints_host, ints);
+  std::vector<NodeContact> out(nn);
+  for (std::size_t i = 0; i < nn; ++i) {
+    NodeContact& nc = out[i];
+    nc.node = node_list[i];
+    nc.face = ints_host(i, 0);
+    nc.candidates = ints_host(i, 1);
+    nc.degenerate = ints_host(i, 2);
+    nc.not_converged = ints_host(i, 3);
+    nc.projection = unpack(real_host, ints_host, i);
   }
   return out;
 }

@@ -54,6 +54,7 @@ enum class ProjectionStatus {
 const char* to_string(ProjectionStatus s);
 
 struct ProjectionOptions {
+  static constexpr bool kernel_value = true;  // plain numbers: the narrow phase's kernel takes it
   double tolerance = 1e-13;  ///< stop when max |dxi| <= tolerance (xi is O(1))
   int max_iterations = 30;
   double inside_tolerance = 1e-8;  ///< xi* within this of the boundary counts as inside

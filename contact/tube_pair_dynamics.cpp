@@ -6,6 +6,8 @@
 #include <stdexcept>
 
 #include "contact/contact_laws.hpp"
+#include "contact/pair_vectors.hpp"
+#include "core/solvers/krylov.hpp"
 
 namespace ctrfe::contact {
 
@@ -21,29 +23,6 @@ class PairSnapshot final : public dynamics::SecondOrderSystem::Snapshot {
 };
 
 int node_blocks(const ContactPoint& p) { return p.count / 5; }
-
-/// v_rel = B x (ContactPoint::weight / arm_alpha / arm_beta).
-Vec3 relative_motion(const ContactPoint& p, const dynamics::Vector& x) {
-  Vec3 v = Vec3::Zero();
-  for (int b = 0; b < node_blocks(p); ++b) {
-    const auto bb = static_cast<std::size_t>(b);
-    const std::size_t base = p.dof[5 * bb];
-    v += p.weight[bb] * Vec3(x(base), x(base + 1), x(base + 2)) + p.arm_alpha[bb] * x(base + 3) +
-         p.arm_beta[bb] * x(base + 4);
-  }
-  return v;
-}
-
-/// y += B^T F.
-void spread(const ContactPoint& p, const Vec3& F, const dynamics::Vector& y) {
-  for (int b = 0; b < node_blocks(p); ++b) {
-    const auto bb = static_cast<std::size_t>(b);
-    const std::size_t base = p.dof[5 * bb];
-    for (std::size_t d = 0; d < 3; ++d) y(base + d) += p.weight[bb] * F(static_cast<long>(d));
-    y(base + 3) += p.arm_alpha[bb].dot(F);
-    y(base + 4) += p.arm_beta[bb].dot(F);
-  }
-}
 
 /// B as a 3 x count matrix (columns in the order of p.dof).
 Eigen::Matrix<double, 3, Eigen::Dynamic> motion_matrix(const ContactPoint& p) {
@@ -73,13 +52,13 @@ Eigen::SparseMatrix<double> block_diagonal_matrix(const Eigen::SparseMatrix<doub
 }
 
 exec::View<double***> stacked(const exec::View<double***>& a, const exec::View<double***>& b) {
-  exec::View<double***> out("pair_dynamics::blocks", a.extent(0) + b.extent(0), 5, 5);
-  for (std::size_t n = 0; n < a.extent(0); ++n)
-    for (std::size_t i = 0; i < 5; ++i)
-      for (std::size_t j = 0; j < 5; ++j) out(n, i, j) = a(n, i, j);
-  for (std::size_t n = 0; n < b.extent(0); ++n)
-    for (std::size_t i = 0; i < 5; ++i)
-      for (std::size_t j = 0; j < 5; ++j) out(a.extent(0) + n, i, j) = b(n, i, j);
+  const std::size_t na = a.extent(0);
+  exec::View<double***> out("pair_dynamics::blocks", na + b.extent(0), 5, 5);
+  exec::parallel_for(
+      "pair_dynamics::stack_blocks", out.extent(0), CTRFE_LAMBDA(a, b, na, out)(std::size_t n) {
+        for (std::size_t i = 0; i < 5; ++i)
+          for (std::size_t j = 0; j < 5; ++j) out(n, i, j) = n < na ? a(n, i, j) : b(n - na, i, j);
+      });
   return out;
 }
 
@@ -121,11 +100,13 @@ TubePairDynamics::TubePairDynamics(TubePairSystem& pair, kernels::ShellDynamics&
 }
 
 double TubePairDynamics::damping_share(double gap) const {
-  const double d = options_.damping_distance;
-  if (gap <= d) return 1.0;
-  if (gap >= 2.0 * d) return 0.0;
-  const double x = (gap - d) / d;  // 0 .. 1
-  return 1.0 - x * x * (3.0 - 2.0 * x);
+  return contact::damping_share(gap, options_.damping_distance);
+}
+
+DissipationLaw TubePairDynamics::law() const {
+  const ContactDissipationOptions& o = options_;
+  return {o.damping_normal, o.damping_tangential, o.damping_distance, o.friction,
+          o.friction_velocity};
 }
 
 double TubePairDynamics::contact_energy() const {
@@ -143,15 +124,13 @@ double TubePairDynamics::contact_energy() const {
 }
 
 void TubePairDynamics::split(const Vector& x, const Vector& xo, const Vector& xi) const {
-  const std::size_t off = pair_.inner_offset();
-  for (std::size_t k = 0; k < xo.size(); ++k) xo(k) = x(k);
-  for (std::size_t k = 0; k < xi.size(); ++k) xi(k) = x(off + k);
+  take_part(x, 0, xo);
+  take_part(x, pair_.inner_offset(), xi);
 }
 
 void TubePairDynamics::join(const Vector& xo, const Vector& xi, const Vector& x) const {
-  const std::size_t off = pair_.inner_offset();
-  for (std::size_t k = 0; k < xo.size(); ++k) x(k) = xo(k);
-  for (std::size_t k = 0; k < xi.size(); ++k) x(off + k) = xi(k);
+  put_part(xo, 0, x);
+  put_part(xi, pair_.inner_offset(), x);
 }
 
 std::unique_ptr<dynamics::SecondOrderSystem::Snapshot> TubePairDynamics::save() const {
@@ -248,11 +227,7 @@ bool TubePairDynamics::evaluate(bool with_tangent) {
 
 void TubePairDynamics::internal_force(const Vector& f) const {
   pair_.internal_force(f);
-  for (const ContactPoint& p : pair_.contacts()) {
-    if (!p.found) continue;
-    for (int k = 0; k < p.count; ++k)
-      f(p.dof[static_cast<std::size_t>(k)]) -= p.lambda * p.grad[static_cast<std::size_t>(k)];
-  }
+  pair_.rows().add_force(-1.0, f);  // f -= sum_i lambda_i G_i^T
 }
 
 void TubePairDynamics::external_force(double t, const Vector& r) const {
@@ -290,54 +265,23 @@ Mat3 TubePairDynamics::dissipation_tangent(const ContactPoint& p, const Vec3& v)
 }
 
 void TubePairDynamics::damping_force(const Vector& v, const Vector& d) {
-  for (std::size_t k = 0; k < v.size(); ++k) {
-    v_last_(k) = v(k);
-    d(k) = 0.0;
-  }
-  const ContactDissipationOptions& o = options_;
-  for (const ContactPoint& p : pair_.contacts()) {
-    if (!p.found) continue;
-    const Vec3 vr = relative_motion(p, v);
-    Vec3 F = damping_share(p.gap) *
-             contact_damping(vr, p.normal, o.damping_normal, o.damping_tangential).force;
-    if (o.friction > 0.0)
-      F -= regularized_friction(split_velocity(vr, p.normal).tangential, o.friction, p.lambda,
-                                o.friction_velocity)
-               .force;
-    spread(p, F, d);
-  }
+  solvers::blas::copy(v, v_last_);
+  solvers::blas::fill(0.0, d);
+  pair_.rows().add_dissipation_force(law(), v, d);
 }
 
 void TubePairDynamics::apply(dynamics::Operator op, const Vector& x, const Vector& y) const {
   if (op == dynamics::Operator::damping) {
-    for (std::size_t k = 0; k < y.size(); ++k) y(k) = 0.0;  // the contact's alone
-  } else {
-    split(x, xo_, xi_);
-    outer_.apply(op, xo_, yo_);
-    inner_.apply(op, xi_, yi_);
-    join(yo_, yi_, y);
-    if (op == dynamics::Operator::mass) return;
+    solvers::blas::fill(0.0, y);  // the contact's alone
+    pair_.rows().add_dissipation_tangent(law(), v_last_, x, y);
+    return;
   }
-  for (const ContactPoint& p : pair_.contacts()) {
-    if (!p.found) continue;
-    if (op == dynamics::Operator::stiffness) {
-      double gx = 0.0;
-      for (int k = 0; k < p.count; ++k)
-        gx += p.grad[static_cast<std::size_t>(k)] * x(p.dof[static_cast<std::size_t>(k)]);
-      const double s = p.cf.stiffness() * gx;
-      for (int k = 0; k < p.count; ++k)
-        y(p.dof[static_cast<std::size_t>(k)]) += s * p.grad[static_cast<std::size_t>(k)];
-      const Eigen::MatrixXd& H = pair_.gap_hessian(static_cast<std::size_t>(p.index));
-      if (H.size() > 0) {  // the geometric term -lambda d2g/du2
-        Eigen::VectorXd xl(p.count);
-        for (int k = 0; k < p.count; ++k) xl(k) = x(p.dof[static_cast<std::size_t>(k)]);
-        const Eigen::VectorXd hx = -p.lambda * (H * xl);
-        for (int k = 0; k < p.count; ++k) y(p.dof[static_cast<std::size_t>(k)]) += hx(k);
-      }
-    } else {
-      spread(p, dissipation_tangent(p, relative_motion(p, v_last_)) * relative_motion(p, x), y);
-    }
-  }
+  split(x, xo_, xi_);
+  outer_.apply(op, xo_, yo_);
+  inner_.apply(op, xi_, yi_);
+  join(yo_, yi_, y);
+  if (op == dynamics::Operator::mass) return;
+  pair_.rows().add_stiffness(x, y);
 }
 
 dynamics::SparseMatrix TubePairDynamics::assemble(dynamics::Operator op) const {
@@ -349,12 +293,16 @@ dynamics::SparseMatrix TubePairDynamics::assemble(dynamics::Operator op) const {
     case dynamics::Operator::damping:
       break;
   }
+  // Host assembly (for the direct solvers), from v_last_'s host mirror.
+  const auto v = exec::create_mirror_view(v_last_);
+  exec::deep_copy(v, v_last_);
   std::vector<Eigen::Triplet<double>> t;
   for (const ContactPoint& p : pair_.contacts()) {
     if (!p.found) continue;
     const auto B = motion_matrix(p);
-    const Eigen::MatrixXd c =
-        B.transpose() * dissipation_tangent(p, relative_motion(p, v_last_)) * B;
+    Eigen::VectorXd vp(p.count);
+    for (int k = 0; k < p.count; ++k) vp(k) = v(p.dof[static_cast<std::size_t>(k)]);
+    const Eigen::MatrixXd c = B.transpose() * dissipation_tangent(p, B * vp) * B;
     for (int i = 0; i < p.count; ++i)
       for (int j = 0; j < p.count; ++j)
         if (c(i, j) != 0.0)
@@ -370,30 +318,14 @@ dynamics::SparseMatrix TubePairDynamics::assemble(dynamics::Operator op) const {
 exec::View<double***> TubePairDynamics::block_diagonal(dynamics::Operator op) const {
   if (op == dynamics::Operator::mass)
     return stacked(outer_.block_diagonal(op), inner_.block_diagonal(op));
-  exec::View<double***> blocks =
-      op == dynamics::Operator::stiffness
-          ? stacked(pair_.outer().block_diagonal(), pair_.inner().block_diagonal())
-          : exec::View<double***>("pair_dynamics::blocks", dofs() / 5, 5, 5);
-  for (const ContactPoint& p : pair_.contacts()) {
-    if (!p.found) continue;
-    Eigen::MatrixXd c;
-    if (op == dynamics::Operator::stiffness) {
-      const Eigen::Map<const Eigen::VectorXd> g(p.grad.data(), p.count);
-      c = p.cf.stiffness() * g * g.transpose();
-      const Eigen::MatrixXd& H = pair_.gap_hessian(static_cast<std::size_t>(p.index));
-      if (H.size() > 0) c -= p.lambda * H;
-    } else {
-      const auto B = motion_matrix(p);
-      c = B.transpose() * dissipation_tangent(p, relative_motion(p, v_last_)) * B;
-    }
-    for (int b = 0; b < node_blocks(p); ++b) {
-      const std::size_t node = p.dof[static_cast<std::size_t>(5 * b)] / 5;
-      for (int i = 0; i < 5; ++i)
-        for (int j = 0; j < 5; ++j)
-          blocks(node, static_cast<std::size_t>(i), static_cast<std::size_t>(j)) +=
-              c(5 * b + i, 5 * b + j);
-    }
+  if (op == dynamics::Operator::stiffness) {
+    exec::View<double***> blocks =
+        stacked(pair_.outer().block_diagonal(), pair_.inner().block_diagonal());
+    pair_.rows().add_stiffness_blocks(blocks);
+    return blocks;
   }
+  exec::View<double***> blocks("pair_dynamics::blocks", dofs() / 5, 5, 5);
+  pair_.rows().add_dissipation_blocks(law(), v_last_, blocks);
   return blocks;
 }
 

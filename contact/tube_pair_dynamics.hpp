@@ -128,6 +128,8 @@ class TubePairDynamics final : public dynamics::SecondOrderSystem {
  private:
   /// dF_i/dv of contact point p at the relative velocity v (see the file comment).
   Eigen::Matrix3d dissipation_tangent(const ContactPoint& p, const Eigen::Vector3d& v) const;
+  /// The dissipation options as the contact rows' kernels take them.
+  DissipationLaw law() const;
   void split(const Vector& x, const Vector& xo, const Vector& xi) const;
   void join(const Vector& xo, const Vector& xi, const Vector& x) const;
 

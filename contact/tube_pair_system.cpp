@@ -1,6 +1,9 @@
 // SPDX-License-Identifier: MIT
 #include "contact/tube_pair_system.hpp"
 
+#include "contact/pair_vectors.hpp"
+#include "core/solvers/krylov.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -12,16 +15,6 @@ namespace ctrfe::contact {
 namespace {
 
 using Vec3 = Eigen::Vector3d;
-
-void copy_state(const kernels::ShellSystem& s, exec::View<double**>& x, exec::View<double**>& v) {
-  for (std::size_t n = 0; n < s.nodes(); ++n) {
-    const Vec3 p = s.position(n), d = s.director(n);
-    for (std::size_t k = 0; k < 3; ++k) {
-      x(n, k) = p(static_cast<long>(k));
-      v(n, k) = d(static_cast<long>(k));
-    }
-  }
-}
 
 /// d2g/du2 over a contact point's row DOFs from the gap's Hessian in the surface points y_b:
 /// y_b = x_b + o_b V_b (o_b = sigma_b t_b / 2), dy_b/du_b = J_b = [I, -o_b V2_b, o_b V1_b], and
@@ -72,10 +65,6 @@ TubePairSystem::TubePairSystem(kernels::ShellSystem& outer, const mesh::ShellMes
   if (options_.law == ContactLaw::penalty && !(options_.penalty_stiffness > 0.0))
     throw std::invalid_argument("TubePairSystem: penalty_stiffness must be > 0");
   surfaces_ = std::make_unique<TubePairSurfaces>(outer_mesh, inner_mesh, options_.symmetric);
-  xo_ = exec::View<double**>("pair::xo", outer.nodes(), 3);
-  vo_ = exec::View<double**>("pair::vo", outer.nodes(), 3);
-  xi_ = exec::View<double**>("pair::xi", inner.nodes(), 3);
-  vi_ = exec::View<double**>("pair::vi", inner.nodes(), 3);
   const std::size_t points = inner.nodes() + (options_.symmetric ? outer.nodes() : 0);
   lambda_.assign(points, 0.0);
   had_contact_.assign(points, 0);
@@ -115,10 +104,9 @@ void TubePairSystem::number_multipliers() {
 }
 
 void TubePairSystem::refresh_surfaces() {
-  copy_state(outer_, xo_, vo_);
-  copy_state(inner_, xi_, vi_);
-  surfaces_->outer_bore.update(xo_, vo_);
-  surfaces_->inner_outside.update(xi_, vi_);
+  // The shells' own state Views: the surfaces' update is a kernel reading them.
+  surfaces_->outer_bore.update(outer_.positions(), outer_.directors());
+  surfaces_->inner_outside.update(inner_.positions(), inner_.directors());
 }
 
 double TubePairSystem::evaluate(bool with_tangent) {
@@ -168,9 +156,9 @@ void TubePairSystem::update_contacts() {
       for (int b = 0; b < gg.count; ++b) {
         const double cb = gg.coeff[static_cast<std::size_t>(b)];
         const kernels::ShellSystem& s = b == 0 ? contactor_shell : target_shell;
-        const std::size_t node =
-            b == 0 ? static_cast<std::size_t>(c.node)
-                   : static_cast<std::size_t>(target.face_node(static_cast<std::size_t>(c.face), b - 1));
+        const std::size_t node = b == 0 ? static_cast<std::size_t>(c.node)
+                                        : static_cast<std::size_t>(target.face_node(
+                                              static_cast<std::size_t>(c.face), b - 1));
         const double offset = (b == 0 ? contactor : target).offset(node);  // sigma t / 2
         const std::size_t base = (b == 0 ? contactor_base : target_base) + 5 * node;
         const double entries[5] = {cb * n.x(), cb * n.y(), cb * n.z(),
@@ -187,10 +175,9 @@ void TubePairSystem::update_contacts() {
         p.arm_beta[bb] = cb * offset * s.frame_v1(node);
       }
       if (options_.geometric_stiffness)
-        hessian_[i] = gap_hessian_in_dofs(p, gap_second_variation(c.projection, target.face(
-                                                                      static_cast<std::size_t>(c.face))),
-                                          contactor, target, contactor_shell, target_shell,
-                                          contactor_base, target_base, *this);
+        hessian_[i] = gap_hessian_in_dofs(
+            p, gap_second_variation(c.projection, target.face(static_cast<std::size_t>(c.face))),
+            contactor, target, contactor_shell, target_shell, contactor_base, target_base, *this);
       const MultiplierSolve m = local_multiplier(p.gap);
       if (!had_contact_[i]) {
         lambda_[i] = m.valid ? m.lambda : std::sqrt(eps);
@@ -207,23 +194,28 @@ void TubePairSystem::update_contacts() {
     if (p.found) p.cf = law_function(p.gap, p.lambda);
   }
   number_multipliers();
+  rows_stale_ = true;
 }
 
 void TubePairSystem::internal_force(const Vector& f) const {
   Vector fo("pair::fo", outer_.dofs()), fi("pair::fi", inner_.dofs());
   outer_.internal_force(fo);
   inner_.internal_force(fi);
-  for (std::size_t k = 0; k < fo.size(); ++k) f(k) = fo(k);
-  for (std::size_t k = 0; k < fi.size(); ++k) f(inner_offset() + k) = fi(k);
+  put_part(fo, 0, f);
+  put_part(fi, inner_offset(), f);
+}
+
+const ContactRows& TubePairSystem::rows() const {
+  if (rows_stale_) {
+    rows_.assign(contacts_, hessian_, dofs());
+    rows_stale_ = false;
+  }
+  return rows_;
 }
 
 void TubePairSystem::contact_force(const Vector& f) const {
-  for (std::size_t k = 0; k < dofs(); ++k) f(k) = 0.0;
-  for (const ContactPoint& p : contacts_) {
-    if (!p.found) continue;
-    for (int k = 0; k < p.count; ++k)
-      f(p.dof[static_cast<std::size_t>(k)]) += p.lambda * p.grad[static_cast<std::size_t>(k)];
-  }
+  solvers::blas::fill(0.0, f);
+  rows().add_force(1.0, f);
 }
 
 void TubePairSystem::local_contact_force(const Vector& f) const {
@@ -246,13 +238,21 @@ void TubePairSystem::set_local_multipliers() {
     p.lambda = lambda_[i];
     p.cf = law_function(p.gap, p.lambda);
   }
+  rows_stale_ = true;
 }
 
 void TubePairSystem::residual(const Vector& f_ext, const Vector& r) const {
   Vector fc("pair::fc", dofs());
   internal_force(r);
   contact_force(fc);
-  for (std::size_t k = 0; k < dofs(); ++k) r(k) = is_fixed(k) ? 0.0 : r(k) - f_ext(k) - fc(k);
+  const exec::View<char*> fixed_o = outer_.fixed_mask(), fixed_i = inner_.fixed_mask();
+  const std::size_t off = inner_offset();
+  exec::parallel_for(
+      "pair::residual", dofs(),
+      CTRFE_LAMBDA(fixed_o, fixed_i, off, r, f_ext, fc)(std::size_t k) {
+        const bool fixed = k < off ? fixed_o(k) != 0 : fixed_i(k - off) != 0;
+        r(k) = fixed ? 0.0 : r(k) - f_ext(k) - fc(k);
+      });
 }
 
 namespace {
@@ -371,8 +371,8 @@ Eigen::SparseMatrix<double> with_contact_terms(const std::vector<ContactPoint>& 
 
 /// The base column j of the block diagonal [Ko 0; 0 Ki] (both compressed; Ki's rows and columns
 /// shifted by Ko's size).
-BaseColumn block_column(const Eigen::SparseMatrix<double>& Ko, const Eigen::SparseMatrix<double>& Ki,
-                        int j) {
+BaseColumn block_column(const Eigen::SparseMatrix<double>& Ko,
+                        const Eigen::SparseMatrix<double>& Ki, int j) {
   const int no = static_cast<int>(Ko.cols());
   const Eigen::SparseMatrix<double>& K = j < no ? Ko : Ki;
   const int c = j < no ? j : j - no;
@@ -384,8 +384,8 @@ BaseColumn block_column(const Eigen::SparseMatrix<double>& Ko, const Eigen::Spar
 }  // namespace
 
 Eigen::SparseMatrix<double> TubePairSystem::contact_tangent() const {
-  Eigen::SparseMatrix<double> k = with_contact_terms(contacts_, static_cast<int>(dofs()), 0,
-                                                     [](int) { return BaseColumn{}; }, work_);
+  Eigen::SparseMatrix<double> k = with_contact_terms(
+      contacts_, static_cast<int>(dofs()), 0, [](int) { return BaseColumn{}; }, work_);
   if (options_.geometric_stiffness) k += geometric_tangent();
   return k;
 }
@@ -558,8 +558,10 @@ void TubePairSystem::update(const Vector& du, double step) {
     lambda_[static_cast<std::size_t>(p.index)] = std::max(0.0, p.lambda + step * dlambda);
   }
   Vector uo("pair::duo", outer_.dofs()), ui("pair::dui", inner_.dofs());
-  for (std::size_t k = 0; k < uo.size(); ++k) uo(k) = step * du(k);
-  for (std::size_t k = 0; k < ui.size(); ++k) ui(k) = step * du(inner_offset() + k);
+  take_part(du, 0, uo);
+  take_part(du, inner_offset(), ui);
+  solvers::blas::scale(step, uo, uo);
+  solvers::blas::scale(step, ui, ui);
   outer_.update(uo);
   inner_.update(ui);
 }
@@ -575,6 +577,7 @@ void TubePairSystem::restore(const State& s) {
   had_contact_ = s.had_contact;
   contacts_ = s.contacts;
   hessian_ = s.hessian;
+  rows_stale_ = true;
   number_multipliers();
 }
 

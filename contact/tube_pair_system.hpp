@@ -55,6 +55,8 @@
 
 #include "contact/broad_phase.hpp"
 #include "contact/contact_laws.hpp"
+#include "contact/contact_point.hpp"
+#include "contact/contact_rows.hpp"
 #include "contact/contact_surface.hpp"
 #include "contact/narrow_phase.hpp"
 #include "core/mesh/tube_mesh.hpp"
@@ -108,38 +110,6 @@ struct TubePairOptions {
   /// for `inside` projections (edge and corner points keep the first-order tangent). The tangent
   /// may then be indefinite (the direct solvers fall back to LU).
   bool geometric_stiffness = false;
-};
-
-/// One contactor node's contact state (valid after evaluate / update_contacts).
-struct ContactPoint {
-  int index = -1;  ///< position in TubePairSystem::contacts()
-  /// 0: an inner-tube node against the outer tube's bore faces; 1 (TubePairOptions::symmetric):
-  /// an outer-tube bore node against the inner tube's outside faces.
-  int role = 0;
-  int node = -1;  ///< the contactor node, in its tube (inner for role 0, outer for role 1)
-  int face = -1;  ///< the target face, in the other tube (-1: none)
-  bool found = false;
-  /// Candidate faces the broad phase gave the node (0: out of the search radius). A node with
-  /// candidates but no contact point projects outside every candidate face (off the target's
-  /// free edge) or only onto degenerate / unconverged ones: ContactSummary::unprojected.
-  int candidates = 0;
-  /// Of the contact point; without one, of the closest attempt (outside, degenerate, ...).
-  ProjectionStatus status = ProjectionStatus::not_converged;
-  double gap = 0.0;     ///< g [mm], > 0 open
-  double lambda = 0.0;  ///< multiplier (the node's normal contact force) [N]
-  Eigen::Vector3d normal = Eigen::Vector3d::Zero();
-  ConstraintFunction cf;  ///< w and its derivatives at (gap, lambda)
-  int count = 0;          ///< entries of the gradient row: 5 (1 + face nodes)
-  std::array<std::size_t, 35> dof{};
-  std::array<double, 35> grad{};  ///< G_i at dof (fixed DOFs 0)
-  /// The relative motion of the contact point, per node block b of the row (dof[5 b .. 5 b + 4]):
-  /// the contactor point's velocity minus the target point's is
-  ///   v_rel = sum_b weight_b u_dot_b + arm_alpha_b alpha_dot_b + arm_beta_b beta_dot_b,
-  /// weight_b = c_b (1, -N_a(xi*)), arm_alpha_b = -c_b (sigma_b t_b / 2) V2_b, arm_beta_b =
-  /// c_b (sigma_b t_b / 2) V1_b (the offset point y = x + sigma (t/2) V), fixed DOFs included
-  /// (their rates are the integrator's business). G's entries are n . (these): the gap's rate.
-  std::array<double, 7> weight{};
-  std::array<Eigen::Vector3d, 7> arm_alpha{}, arm_beta{};
 };
 
 /// A summary of the contact state.
@@ -289,6 +259,9 @@ class TubePairSystem {
   /// One per contactor node, valid after update_contacts: the inner tube's nodes (index = node),
   /// then, if symmetric, the outer tube's (index = inner nodes + node).
   const std::vector<ContactPoint>& contacts() const { return contacts_; }
+  /// The found contact points' rows on the device (contact_rows.hpp), packed from contacts() when
+  /// they changed (a contact search, new local multipliers, a restore).
+  const ContactRows& rows() const;
   /// Summary; "active" counts found nodes with lambda > active_threshold [N].
   ContactSummary summary(double active_threshold) const;
 
@@ -309,11 +282,12 @@ class TubePairSystem {
   std::unique_ptr<TubePairSurfaces> surfaces_;
   std::unique_ptr<BroadPhase> broad_;          // inner nodes against bore faces
   std::unique_ptr<BroadPhase> broad_swapped_;  // symmetric: bore nodes against inner faces
-  exec::View<double**> xo_, vo_, xi_, vi_;  // (node, xyz) shells' current state, for the surfaces
   std::vector<double> lambda_;     // per contact point (index)
   std::vector<char> had_contact_;  // per contact point: found at the last update_contacts
   std::vector<ContactPoint> contacts_;
   std::vector<Eigen::MatrixXd> hessian_;  // per contact point: d2g/du2 (geometric_stiffness)
+  mutable ContactRows rows_;
+  mutable bool rows_stale_ = true;
   std::vector<long> saddle_index_;  // per contact point: multiplier index in the saddle system, or -1
   std::size_t multipliers_ = 0;
   mutable std::vector<Eigen::Triplet<double>> triplets_;  // assemble_saddle()'s workspace

@@ -120,4 +120,5 @@ ctrfe_add_test(test_contact
                        contact/test_narrow_phase.cpp contact/test_contact_laws.cpp
                        contact/test_tube_pair.cpp contact/test_tube_pair_solvers.cpp
                        contact/test_tube_contact_mechanics.cpp contact/test_tube_pair_dynamics.cpp
+                       contact/test_checked_device_contact.cpp
                LIBS ctrfe_contact ctrfe_kernels)

@@ -25,7 +25,8 @@
 /// Kokkos::parallel_for / parallel_reduce on Kokkos' default execution space, the body wrapped in
 /// a functor (KokkosFor, KokkosReduce) and followed by a fence, so the semantics above hold there
 /// too (Kokkos' Serial reduces in index order, as the native Serial does). Host tasks stay on
-/// OpenMP: they are not kernels.
+/// OpenMP: they are not kernels; a dispatch from a host task's thread runs in that thread as
+/// natively (Kokkos' Serial space is not to be entered by two threads at once).
 
 #include <omp.h>
 
@@ -250,13 +251,15 @@ void parallel_for(const char* label, const RangePolicy<Space>& policy, const F& 
     detail::Dispatch dispatch(label);
     const auto& body = kernel.body;
 #ifdef CTRFE_KOKKOS
-    using Functor = detail::KokkosFor<std::remove_cvref_t<decltype(body)>>;
-    Kokkos::parallel_for(label,
-                         detail::KokkosPolicy(static_cast<std::int64_t>(policy.begin),
-                                              static_cast<std::int64_t>(policy.end)),
-                         Functor{body});
-    Kokkos::DefaultExecutionSpace().fence();
-    return;
+    if (!omp_in_parallel()) {  // from a host task's thread: in that thread, below
+      using Functor = detail::KokkosFor<std::remove_cvref_t<decltype(body)>>;
+      Kokkos::parallel_for(label,
+                           detail::KokkosPolicy(static_cast<std::int64_t>(policy.begin),
+                                                static_cast<std::int64_t>(policy.end)),
+                           Functor{body});
+      Kokkos::DefaultExecutionSpace().fence();
+      return;
+    }
 #endif
     detail::for_chunks(static_cast<std::int64_t>(policy.begin),
                        static_cast<std::int64_t>(policy.end), detail::dispatch_threads<Space>(),
@@ -281,14 +284,16 @@ void parallel_reduce(const char* label, const RangePolicy<Space>& policy, const 
     detail::Dispatch dispatch(label);
     const auto& body = kernel.body;
 #ifdef CTRFE_KOKKOS
-    using Functor = detail::KokkosReduce<std::remove_cvref_t<decltype(body)>, T, Reducer<T>>;
-    T result = Reducer<T>::identity();
-    Kokkos::parallel_reduce(label,
-                            detail::KokkosPolicy(static_cast<std::int64_t>(policy.begin),
-                                                 static_cast<std::int64_t>(policy.end)),
-                            Functor{body}, result);
-    reducer.result = result;
-    return;
+    if (!omp_in_parallel()) {  // from a host task's thread: in that thread, below
+      using Functor = detail::KokkosReduce<std::remove_cvref_t<decltype(body)>, T, Reducer<T>>;
+      T result = Reducer<T>::identity();
+      Kokkos::parallel_reduce(label,
+                              detail::KokkosPolicy(static_cast<std::int64_t>(policy.begin),
+                                                   static_cast<std::int64_t>(policy.end)),
+                              Functor{body}, result);
+      reducer.result = result;
+      return;
+    }
 #endif
     reducer.result = detail::reduce_chunks<T, Reducer<T>>(
         static_cast<std::int64_t>(policy.begin), static_cast<std::int64_t>(policy.end),
