@@ -6,7 +6,7 @@
 
 # ctrfe_exec: the execution layer alone (spaces, Views, dispatch, profiling).
 add_library(ctrfe_exec exec/execution_space.cpp exec/memory_space.cpp exec/parallel.cpp
-                       exec/profiling.cpp)
+                       exec/profiling.cpp exec/thread_pool.cpp)
 target_include_directories(ctrfe_exec PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(ctrfe_exec PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX PRIVATE ctrfe_warnings)
 if(CTRFE_BOUNDS_CHECK)

@@ -10,6 +10,7 @@
 #include <utility>
 
 #include "core/exec/memory_space.hpp"
+#include "core/exec/thread_pool.hpp"
 #include "core/exec/view.hpp"
 
 namespace ctrfe::exec {
@@ -56,6 +57,8 @@ void initialize(const InitArguments& arguments) {
   g_threads = threads;
   g_backend = threads == 1 ? Backend::serial : Backend::openmp;
   if (g_backend == Backend::openmp) omp_set_num_threads(threads);
+  detail::ThreadPool::instance().resize(threads);  // the kernels' threads
+  detail::ThreadPool::instance().reset_solo();
 }
 
 Backend default_backend() { return g_backend; }

@@ -17,6 +17,11 @@
 /// - a dispatch from a host task's thread while another runs goes serially in that thread (no
 ///   nested teams); a dispatch from inside a kernel aborts (a device kernel cannot launch one).
 ///
+/// Kernel dispatches run on exec's own thread pool (thread_pool.hpp: chunks claimed rather than
+/// assigned, so a descheduled thread does not hold the dispatch up, and a solo mode when one
+/// would), with the static chunks of libgomp's schedule(static): chunk t of nt is the t-th
+/// contiguous piece, the first n % nt one longer. The space named OpenMP (Kokkos' name for host
+/// threads) is this pool for kernels; host tasks run on OpenMP itself.
 /// A dispatch allocates nothing (the reduction partials sit on the stack), takes no lock, and when
 /// profiling is off costs one relaxed load beyond the loop (profiling.hpp). With the checked
 /// device on, it opens device memory for the kernel's duration (memory_space.hpp).
@@ -42,6 +47,7 @@
 #include "core/exec/kernel.hpp"
 #include "core/exec/memory_space.hpp"
 #include "core/exec/profiling.hpp"
+#include "core/exec/thread_pool.hpp"
 
 namespace ctrfe::exec {
 
@@ -95,6 +101,10 @@ struct Min {
 /// Dispatches (parallel_for and parallel_reduce) this thread has issued: the count of parallel
 /// regions a solver iteration costs, as perf/ reports it.
 std::uint64_t dispatch_count();
+
+/// Inside a kernel body: which of the dispatch's threads runs it (0: the thread that dispatched,
+/// 1 .. concurrency() - 1: the pool's workers, thread_pool.hpp).
+inline int kernel_thread() { return detail::pool_thread_index(); }
 
 namespace detail {
 
@@ -198,6 +208,49 @@ T reduce_chunks(std::int64_t b, std::int64_t e, int threads, const Run& run) {
   return total;
 }
 
+/// Chunk c of nt static chunks of [b, e): the split for_chunks uses, thread t taking chunk t.
+inline void chunk_range(std::int64_t b, std::int64_t e, int nt, int c, std::int64_t& lo,
+                        std::int64_t& hi) {
+  const std::int64_t n = e - b, chunk = n / nt, extra = n % nt, t = c;
+  lo = b + t * chunk + std::min(t, extra);
+  hi = lo + chunk + (t < extra ? 1 : 0);
+}
+
+/// A kernel dispatch's chunks on the thread pool (thread_pool.hpp).
+template <class Body>
+struct ForJob {
+  const Body* body;
+  std::int64_t begin, end;
+  int chunks;
+  static void run(const void* self, int c) noexcept {
+    const auto& job = *static_cast<const ForJob*>(self);
+    std::int64_t lo = 0, hi = 0;
+    chunk_range(job.begin, job.end, job.chunks, c, lo, hi);
+    const KernelScope scope;
+    for (std::int64_t i = lo; i < hi; ++i) (*job.body)(static_cast<std::size_t>(i));
+  }
+};
+template <class Body, class T, class Reducer>
+struct ReduceJob {
+  const Body* body;
+  std::int64_t begin, end;
+  int chunks;
+  // One cache line (or more) per chunk's partial: no false sharing.
+  struct alignas(64) Slot {
+    T value;
+  };
+  Slot* partial;
+  static void run(const void* self, int c) noexcept {
+    const auto& job = *static_cast<const ReduceJob*>(self);
+    std::int64_t lo = 0, hi = 0;
+    chunk_range(job.begin, job.end, job.chunks, c, lo, hi);
+    const KernelScope scope;
+    T local = Reducer::identity();
+    for (std::int64_t i = lo; i < hi; ++i) (*job.body)(static_cast<std::size_t>(i), local);
+    job.partial[c].value = local;
+  }
+};
+
 /// OpenMP threads a dispatch on Space uses from here, 0 for the calling thread alone.
 template <class Space>
 int dispatch_threads() {
@@ -261,12 +314,17 @@ void parallel_for(const char* label, const RangePolicy<Space>& policy, const F& 
       return;
     }
 #endif
-    detail::for_chunks(static_cast<std::int64_t>(policy.begin),
-                       static_cast<std::int64_t>(policy.end), detail::dispatch_threads<Space>(),
-                       [&](std::int64_t lo, std::int64_t hi) noexcept {
-                         const detail::KernelScope scope;
-                         for (std::int64_t i = lo; i < hi; ++i) body(static_cast<std::size_t>(i));
-                       });
+    using Body = std::remove_cvref_t<decltype(body)>;
+    const int nt = detail::dispatch_threads<Space>();
+    const auto b = static_cast<std::int64_t>(policy.begin),
+               e = static_cast<std::int64_t>(policy.end);
+    if (nt == 0) {  // the calling thread alone
+      const detail::KernelScope scope;
+      for (std::int64_t i = b; i < e; ++i) body(static_cast<std::size_t>(i));
+      return;
+    }
+    const detail::ForJob<Body> job{&body, b, e, nt};
+    detail::ThreadPool::instance().run({&detail::ForJob<Body>::run, &job, nt});
   }
 }
 
@@ -295,12 +353,25 @@ void parallel_reduce(const char* label, const RangePolicy<Space>& policy, const 
       return;
     }
 #endif
-    reducer.result = detail::reduce_chunks<T, Reducer<T>>(
-        static_cast<std::int64_t>(policy.begin), static_cast<std::int64_t>(policy.end),
-        detail::dispatch_threads<Space>(), [&](std::int64_t lo, std::int64_t hi, T& acc) noexcept {
-          const detail::KernelScope scope;
-          for (std::int64_t i = lo; i < hi; ++i) body(static_cast<std::size_t>(i), acc);
-        });
+    using Body = std::remove_cvref_t<decltype(body)>;
+    const int nt = detail::dispatch_threads<Space>();
+    const auto b = static_cast<std::int64_t>(policy.begin),
+               e = static_cast<std::int64_t>(policy.end);
+    T total = Reducer<T>::identity();
+    if (nt == 0) {  // the calling thread alone
+      const detail::KernelScope scope;
+      for (std::int64_t i = b; i < e; ++i) body(static_cast<std::size_t>(i), total);
+      reducer.result = total;
+      return;
+    }
+    // The partials on this stack (no allocation per call), joined in chunk order.
+    using Job = detail::ReduceJob<Body, T, Reducer<T>>;
+    std::array<typename Job::Slot, kMaxThreads> partial;
+    const Job job{&body, b, e, nt, partial.data()};
+    detail::ThreadPool::instance().run({&Job::run, &job, nt});
+    for (int c = 0; c < nt; ++c)
+      Reducer<T>::join(total, partial[static_cast<std::size_t>(c)].value);
+    reducer.result = total;
   }
 }
 

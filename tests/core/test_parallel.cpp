@@ -315,33 +315,45 @@ TYPED_TEST(ParallelBackends, DispatchFromAHostTaskRunsSeriallyAndIsCorrect) {
 
 class ExecState : public ctrfe::exec::test::ExecStateTest {};
 
+/// Runs a 2-thread dispatch of [0, n) on Space whose first chunk waits (up to a second) until the
+/// second has started, so that both threads must take part (the pool's chunks are claimed: a
+/// quick caller could otherwise take both before a sleeping worker wakes); returns the kernel
+/// thread of each index and checks that no iteration ran inside an OpenMP team.
+template <class Space>
+std::vector<int> threads_of_two_chunks(std::size_t n) {
+  View<int*> tid("tid", n), level("level", n), started("started", 2);
+  parallel_for(
+      "tid", RangePolicy<Space>(0, n), CTRFE_LAMBDA(tid, level, started, n)(std::size_t i) {
+        __atomic_store_n(&started(i < n / 2 ? 0 : 1), 1, __ATOMIC_RELEASE);
+        if (i == 0) {
+          const auto t0 = std::chrono::steady_clock::now();
+          while (!__atomic_load_n(&started(1), __ATOMIC_ACQUIRE) &&
+                 std::chrono::steady_clock::now() - t0 < std::chrono::seconds(1)) {
+          }
+        }
+        tid(i) = ctrfe::exec::kernel_thread();
+        level(i) = omp_get_level();  // not inside an OpenMP team: the kernels' own threads
+      });
+  EXPECT_EQ(*std::max_element(level.data(), level.data() + n), 0);
+  return std::vector<int>(tid.data(), tid.data() + n);
+}
+
 TEST_F(ExecState, OpenMPWithTwoThreadsUsesMoreThanOneThread) {
   if (omp_get_num_procs() < 2) GTEST_SKIP() << "needs at least 2 processors";
 #ifdef CTRFE_KOKKOS
   GTEST_SKIP() << "kernels run on Kokkos' default space (Serial in Debian's build)";
 #endif
   ctrfe::exec::initialize(2);
-  constexpr std::size_t n = 1000;
-  View<int*> tid("tid", n);
-  View<int*> team("team", n);
-  parallel_for(
-      "tid", RangePolicy<OpenMP>(0, n), CTRFE_LAMBDA(tid, team)(std::size_t i) {
-        tid(i) = omp_get_thread_num();
-        team(i) = omp_get_num_threads();
-      });
-  const std::set<int> seen(tid.data(), tid.data() + n);
-  EXPECT_GT(seen.size(), 1u);
-  EXPECT_EQ(*seen.begin(), 0);
-  EXPECT_EQ(*seen.rbegin(), 1);  // no more threads than asked for
-  EXPECT_EQ(*std::min_element(team.data(), team.data() + n), 2);
-  EXPECT_EQ(*std::max_element(team.data(), team.data() + n), 2);
-
-  // The default space after initialize(2) is the same OpenMP dispatch.
-  View<int*> dtid("dtid", n);
-  parallel_for(
-      "dtid", RangePolicy<DefaultExecutionSpace>(0, n),
-      CTRFE_LAMBDA(dtid)(std::size_t i) { dtid(i) = omp_get_thread_num(); });
-  EXPECT_GT(std::set<int>(dtid.data(), dtid.data() + n).size(), 1u);
+  constexpr std::size_t n = 1000;  // even: chunks [0, 500) and [500, 1000)
+  const std::vector<int> tid = threads_of_two_chunks<OpenMP>(n);
+  const std::set<int> seen(tid.begin(), tid.end());
+  EXPECT_EQ(seen, (std::set<int>{0, 1}));  // both threads, no more than asked for
+  // Each chunk on one thread: the static split.
+  EXPECT_EQ(std::set<int>(tid.begin(), tid.begin() + n / 2).size(), 1u);
+  EXPECT_EQ(std::set<int>(tid.begin() + n / 2, tid.end()).size(), 1u);
+  // The default space after initialize(2) is the same dispatch.
+  const std::vector<int> dtid = threads_of_two_chunks<DefaultExecutionSpace>(n);
+  EXPECT_EQ(std::set<int>(dtid.begin(), dtid.end()), (std::set<int>{0, 1}));
 }
 
 TEST_F(ExecState, FourThreadSumJoinsChunksInThreadOrder) {
@@ -398,7 +410,7 @@ TEST_F(ExecState, DefaultSpaceAfterInitialize1RunsInTheCallingThread) {
   parallel_for(
       "serial_default", RangePolicy<DefaultExecutionSpace>(0, n),
       CTRFE_LAMBDA(outside)(std::size_t i) {
-        outside(i) = omp_get_level() + omp_get_thread_num();
+        outside(i) = omp_get_level() + omp_get_thread_num() + ctrfe::exec::kernel_thread();
       });
   EXPECT_EQ(*std::max_element(outside.data(), outside.data() + n), 0);
 }
@@ -426,7 +438,7 @@ TEST_F(ExecState, SerialAndOpenMPOneThreadAreBitwiseIdentical) {
   int team = 0;
   parallel_reduce(
       "team", RangePolicy<OpenMP>(0, 100),
-      CTRFE_LAMBDA()(std::size_t, int& u) { u = std::max(u, omp_get_num_threads()); },
+      CTRFE_LAMBDA()(std::size_t, int& u) { u = std::max(u, 1 + ctrfe::exec::kernel_thread()); },
       Max<int>(team));
   EXPECT_EQ(team, 1);
 }
