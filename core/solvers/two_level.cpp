@@ -160,8 +160,18 @@ void VariableBlockJacobi<S>::update(const exec::View<double*>& values) {
           double* li = l + packed_row(i);
           for (std::size_t j = 0; j <= i; ++j) {
             const double* lj = l + packed_row(j);
-            double s = a[i * n + j];
-            for (std::size_t m = 0; m < j; ++m) s -= li[m] * lj[m];
+            // The dot product of rows i and j over m < j, in four partial sums (off one
+            // dependency chain: the factor's time is this loop's latency otherwise).
+            double s0 = 0.0, s1 = 0.0, s2 = 0.0, s3 = 0.0;
+            std::size_t m = 0;
+            for (; m + 4 <= j; m += 4) {
+              s0 += li[m] * lj[m];
+              s1 += li[m + 1] * lj[m + 1];
+              s2 += li[m + 2] * lj[m + 2];
+              s3 += li[m + 3] * lj[m + 3];
+            }
+            for (; m < j; ++m) s0 += li[m] * lj[m];
+            const double s = a[i * n + j] - ((s0 + s1) + (s2 + s3));
             if (j < i) {
               li[j] = s * lj[j];  // the diagonal slots hold 1 / L_jj while factoring
             } else if (!(s > 0.0)) {

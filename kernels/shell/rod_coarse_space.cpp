@@ -15,6 +15,9 @@ namespace {
 
 constexpr std::size_t kModes = 6;  // per station: 3 translations, 3 rotations
 constexpr std::size_t kNodeDofs = 5;
+/// The most columns a row of K P may span (the stations of a node's neighbouring rings: at most
+/// four, 24 columns, whatever the stride).
+constexpr std::size_t kMaxKpWidth = 48;
 
 /// Whether mode m (0-2 translation e_m, 3-5 rotation e_{m-3}) moves node DOF d: a translation moves
 /// its own displacement only, a rotation the two displacements across its axis and both director
@@ -154,6 +157,10 @@ RodCoarseSpace::RodCoarseSpace(const ShellSystem& system, const RodCoarseOptions
     }
     lo[n] = ulo < uhi ? kept_before[ulo] : 0;
     hi[n] = ulo < uhi ? kept_before[uhi] : 0;
+    if (std::size_t(hi[n] - lo[n]) > kMaxKpWidth)
+      throw std::invalid_argument("RodCoarseSpace: node " + std::to_string(n) +
+                                  "'s rows of K P span " + std::to_string(hi[n] - lo[n]) +
+                                  " columns, more than " + std::to_string(kMaxKpWidth));
     for (std::size_t d = 0; d < kNodeDofs; ++d)
       if (!system.is_fixed(kNodeDofs * n + d))
         per_row(Eigen::Index(kNodeDofs * n + d)) = int(hi[n] - lo[n]);
@@ -298,33 +305,35 @@ void RodCoarseSpace::fill_tangent_times_prolongation(const ShiftedTangent& st) {
   const exec::View<double*> k_val = kp_dev_.val;
   const double stiffness = st.stiffness;
   // (K P)_{n d, :} = sum_{e around n} sum_{j of e} K_e(a d, j) P_{g(j), :}, gathered by node
-  // into node n's own rows (every free row of n spans the same columns; fixed rows are empty).
+  // into node n's own rows: every free row of n spans the same columns [lo, lo + width) (fixed
+  // rows are empty), so the sums go to a small accumulator first (width <= kMaxKpWidth, checked
+  // at construction).
   exec::parallel_for(
       "rod::tangent_times_p", system_.nodes(),
       CTRFE_LAMBDA(conn, ke, npe, ne_ptr, ne, p_ptr, p_col, p_val, k_ptr, k_col, k_val,
                    stiffness)(std::size_t n) {
-        for (auto r = std::size_t(k_ptr(kNodeDofs * n)); r < std::size_t(k_ptr(kNodeDofs * n + 5));
-             ++r)
-          k_val(r) = 0.0;
+        std::size_t first = kNodeDofs * n;
+        while (first < kNodeDofs * n + kNodeDofs && k_ptr(first) == k_ptr(first + 1)) ++first;
+        if (first == kNodeDofs * n + kNodeDofs) return;  // node fully fixed
+        const int lo = k_col(std::size_t(k_ptr(first)));
+        double acc[kNodeDofs][kMaxKpWidth] = {};
         for (auto q = std::size_t(ne_ptr(n)); q < std::size_t(ne_ptr(n + 1)); ++q) {
           const std::size_t e = std::size_t(ne(q)) / npe, a = std::size_t(ne(q)) % npe;
           for (std::size_t j = 0; j < kNodeDofs * npe; ++j) {
             const std::size_t g = kNodeDofs * std::size_t(conn(e, j / kNodeDofs)) + j % kNodeDofs;
             for (auto r = std::size_t(p_ptr(g)); r < std::size_t(p_ptr(g + 1)); ++r) {
               const double pv = p_val(r);
-              for (std::size_t d = 0; d < kNodeDofs; ++d) {
-                const std::size_t row = kNodeDofs * n + d;
-                const auto first = std::size_t(k_ptr(row));
-                if (first == std::size_t(k_ptr(row + 1))) continue;  // a fixed row
-                k_val(first + std::size_t(p_col(r) - k_col(first))) +=
-                    ke(e, kNodeDofs * a + d, j) * pv;
-              }
+              const auto c = std::size_t(p_col(r) - lo);
+              for (std::size_t d = 0; d < kNodeDofs; ++d)
+                acc[d][c] += ke(e, kNodeDofs * a + d, j) * pv;
             }
           }
         }
-        for (auto r = std::size_t(k_ptr(kNodeDofs * n)); r < std::size_t(k_ptr(kNodeDofs * n + 5));
-             ++r)
-          k_val(r) *= stiffness;
+        for (std::size_t d = 0; d < kNodeDofs; ++d) {
+          const std::size_t row = kNodeDofs * n + d;
+          for (auto r = std::size_t(k_ptr(row)); r < std::size_t(k_ptr(row + 1)); ++r)
+            k_val(r) = stiffness * acc[d][std::size_t(k_col(r) - lo)];
+        }
       });
 }
 
