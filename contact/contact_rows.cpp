@@ -50,6 +50,21 @@ CTRFE_DEVICE_FUNCTION inline void spread(const exec::View<int*>& count,
   }
 }
 
+/// dF/dv_rel of row r at the relative velocity vr: the damping share times eq. (14)'s tangent,
+/// minus the regularised friction's along the tangent plane (the friction on the contactor is
+/// -(its resisting force), so its derivative enters negated).
+CTRFE_DEVICE_FUNCTION inline Mat3 dissipation_tangent(const DissipationLaw& law, const Vec3& vr,
+                                                      const Vec3& n, double lambda, double gap) {
+  Mat3 t = damping_share(gap, law.damping_distance) *
+           detail::damping_law(vr, n, law.damping_normal, law.damping_tangential).dforce_dv;
+  if (law.friction > 0.0)
+    t -= detail::friction_law(split_velocity(vr, n).tangential, law.friction, lambda,
+                              law.friction_velocity)
+             .dforce_dv *
+         (Mat3::Identity() - n * n.transpose());
+  return t;
+}
+
 }  // namespace
 
 void ContactRows::assign(const std::vector<ContactPoint>& points,
@@ -249,16 +264,7 @@ void ContactRows::add_dissipation_tangent(const DissipationLaw& law, const Vecto
                    x)(std::size_t r) {
         const Vec3 n(normal(r, 0), normal(r, 1), normal(r, 2));
         const Vec3 vr = relative_motion(count, dof, weight, arm_alpha, arm_beta, v, r);
-        Mat3 t = damping_share(scalars(r, 2), law.damping_distance) *
-                 detail::damping_law(vr, n, law.damping_normal, law.damping_tangential).dforce_dv;
-        if (law.friction > 0.0) {
-          const Mat3 tangential = Mat3::Identity() - n * n.transpose();
-          // The friction on the contactor is -(its resisting force): its derivative negated.
-          t -= detail::friction_law(split_velocity(vr, n).tangential, law.friction, scalars(r, 0),
-                                    law.friction_velocity)
-                   .dforce_dv *
-               tangential;
-        }
+        const Mat3 t = dissipation_tangent(law, vr, n, scalars(r, 0), scalars(r, 2));
         const Vec3 F = t * relative_motion(count, dof, weight, arm_alpha, arm_beta, x, r);
         spread(count, weight, arm_alpha, arm_beta, F, slot, r);
       });
@@ -319,13 +325,7 @@ void ContactRows::add_dissipation_blocks(const DissipationLaw& law, const Vector
                    v)(std::size_t r) {
         const Vec3 n(normal(r, 0), normal(r, 1), normal(r, 2));
         const Vec3 vr = relative_motion(count, dof, weight, arm_alpha, arm_beta, v, r);
-        Mat3 t = damping_share(scalars(r, 2), law.damping_distance) *
-                 detail::damping_law(vr, n, law.damping_normal, law.damping_tangential).dforce_dv;
-        if (law.friction > 0.0)
-          t -= detail::friction_law(split_velocity(vr, n).tangential, law.friction, scalars(r, 0),
-                                    law.friction_velocity)
-                   .dforce_dv *
-               (Mat3::Identity() - n * n.transpose());
+        const Mat3 t = dissipation_tangent(law, vr, n, scalars(r, 0), scalars(r, 2));
         for (std::size_t b = 0; b < std::size_t(count(r)) / 5; ++b) {
           // B's block b: 3 x 5 (weight I_3, arm_alpha, arm_beta); its block of B^T T B.
           Eigen::Matrix<double, 3, 5> B = Eigen::Matrix<double, 3, 5>::Zero();

@@ -9,7 +9,6 @@
 #include <gtest/gtest.h>
 
 #include <cstddef>
-#include <random>
 #include <vector>
 
 #include "contact/contact_rows.hpp"
@@ -18,6 +17,7 @@
 #include "core/exec/execution_space.hpp"
 #include "core/exec/view.hpp"
 #include "tests/core/backend_fixture.hpp"
+#include "tests/support/device_values.hpp"
 
 namespace {
 
@@ -25,22 +25,8 @@ namespace exec = ctrfe::exec;
 namespace contact = ctrfe::contact;
 using Vector = contact::ContactRows::Vector;
 
-Vector device_random(std::size_t n, unsigned seed, double scale) {
-  Vector v("random", n);
-  const auto h = exec::create_mirror_view(v);
-  std::mt19937 gen(seed);
-  std::uniform_real_distribution<double> u(-scale, scale);
-  for (std::size_t i = 0; i < n; ++i) h(i) = u(gen);
-  exec::deep_copy(v, h);
-  return v;
-}
-
-template <class V>
-std::vector<double> host_values(const V& v) {
-  const auto h = exec::create_mirror_view(v);
-  exec::deep_copy(h, v);
-  return std::vector<double>(h.data(), h.data() + h.size());
-}
+using ctrfe::test::device_random;
+using ctrfe::test::host_values;
 
 /// Everything the contact kernels compute on a straight pair in contact, copied to the host.
 std::vector<std::vector<double>> run_contact(const contact::StraightPairMeshes& m) {

@@ -14,7 +14,6 @@
 #include <Eigen/Geometry>
 #include <Eigen/SparseCore>
 #include <cstddef>
-#include <random>
 #include <vector>
 
 #include "core/exec/execution_space.hpp"
@@ -25,6 +24,7 @@
 #include "kernels/shell/shell_system.hpp"
 #include "tests/core/backend_fixture.hpp"
 #include "tests/shell/shell_test_support.hpp"
+#include "tests/support/device_values.hpp"
 
 namespace {
 
@@ -33,22 +33,8 @@ namespace kernels = ctrfe::kernels;
 namespace mesh = ctrfe::mesh;
 using Vector = kernels::ShellSystem::Vector;
 
-Vector device_random(std::size_t n, unsigned seed, double scale) {
-  Vector v("random", n);
-  const auto h = exec::create_mirror_view(v);
-  std::mt19937 gen(seed);
-  std::uniform_real_distribution<double> u(-scale, scale);
-  for (std::size_t i = 0; i < n; ++i) h(i) = u(gen);
-  exec::deep_copy(v, h);
-  return v;
-}
-
-template <class V>
-std::vector<double> host_values(const V& v) {
-  const auto h = exec::create_mirror_view(v);
-  exec::deep_copy(h, v);
-  return std::vector<double>(h.data(), h.data() + h.size());
-}
+using ctrfe::test::device_random;
+using ctrfe::test::host_values;
 
 /// Everything the kernels compute on one deformed tube, copied to the host.
 std::vector<std::vector<double>> run_kernels(const mesh::ShellMesh& m) {
