@@ -85,11 +85,12 @@ endif()
 
 add_subdirectory(core)
 add_subdirectory(kernels)
+add_subdirectory(contact)
 # The device target: what a device build (Kokkos, later CUDA or HIP) compiles.
 add_library(ctrfe_device INTERFACE)
-target_link_libraries(ctrfe_device INTERFACE ctrfe_exec ctrfe_numerics ctrfe_shell)
+target_link_libraries(ctrfe_device INTERFACE ctrfe_exec ctrfe_numerics ctrfe_shell
+                                             ctrfe_contact_kernels)
 if(NOT CTRFE_DEVICE_ONLY)
-  add_subdirectory(contact)
   add_subdirectory(io)
   add_subdirectory(apps)
 endif()

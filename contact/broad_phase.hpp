@@ -28,16 +28,10 @@
 #include <memory>
 #include <vector>
 
+#include "contact/candidate_pair.hpp"
 #include "contact/contact_surface.hpp"
 
 namespace ctrfe::contact {
-
-/// A contactor node and a target face (indices into their ContactSurfaces).
-struct CandidatePair {
-  int node = 0;
-  int face = 0;
-  friend auto operator<=>(const CandidatePair&, const CandidatePair&) = default;
-};
 
 struct BroadPhaseOptions {
   double search_radius = 0.0;  ///< r_s [mm], >= 0

@@ -35,7 +35,7 @@
 #include <cstddef>
 #include <vector>
 
-#include "contact/broad_phase.hpp"
+#include "contact/candidate_pair.hpp"
 #include "contact/contact_surface.hpp"
 #include "contact/face_shape.hpp"
 

@@ -50,6 +50,10 @@ ctrfe_add_test(test_shell SOURCES shell/test_mitc4.cpp shell/test_shell_system.c
 if(CTRFE_BACKEND STREQUAL "native")
   target_link_libraries(test_shell PRIVATE ctrfe_kernels)
 endif()
+ctrfe_add_test(test_contact_kernels
+               SOURCES contact/test_contact_surface.cpp contact/test_contact_laws.cpp
+                       support/kernel_allocation_guard.cpp
+               LIBS ctrfe_contact_kernels)
 
 # What the device target computes on fixed problems, printed (support/backend_fingerprint.cpp):
 # a Kokkos build compares its own with the native build's named by CTRFE_NATIVE_BUILD_DIR.
@@ -116,8 +120,7 @@ ctrfe_add_test(test_verification_meshes SOURCES verification/test_benchmark_mesh
 ctrfe_add_test(test_dynamics SOURCES dynamics/test_integrators.cpp
                dynamics/test_friction_and_barrier.cpp LIBS ctrfe_core)
 ctrfe_add_test(test_contact
-               SOURCES contact/test_contact_surface.cpp contact/test_broad_phase.cpp
-                       contact/test_narrow_phase.cpp contact/test_contact_laws.cpp
+               SOURCES contact/test_broad_phase.cpp contact/test_narrow_phase.cpp
                        contact/test_tube_pair.cpp contact/test_tube_pair_solvers.cpp
                        contact/test_tube_contact_mechanics.cpp contact/test_tube_pair_dynamics.cpp
                        contact/test_checked_device_contact.cpp

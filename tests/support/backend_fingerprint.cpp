@@ -11,15 +11,18 @@
 /// The problems: BLAS-1 on a deterministic vector; a curved tube (robot C's outer section, MITC4
 /// and MITC6) clamped at its base, moved off its reference state, with its energy, residual,
 /// stored and on-the-fly tangent applies, nodal blocks and mass; CG with block Jacobi, CG and
-/// pipelined CG with the rod two-level preconditioner on its tangent, MINRES and GMRES with
-/// Jacobi.
+/// pipelined CG with the rod two-level preconditioner on its tangent, MINRES with Jacobi; the
+/// narrow phase between two tube surfaces.
 
 #include <cmath>
 #include <cstddef>
 #include <cstdio>
 #include <memory>
 #include <string>
+#include <vector>
 
+#include "contact/contact_surface.hpp"
+#include "contact/narrow_phase.hpp"
 #include "core/exec/execution_space.hpp"
 #include "core/exec/view.hpp"
 #include "core/mesh/tube_mesh.hpp"
@@ -138,6 +141,50 @@ void tube_fingerprint(const char* tag, mesh::ElementType type) {
   }
 }
 
+/// The narrow phase between an inner tube's outside and an outer tube's bore (straight, nearly
+/// coaxial: the inner tube off the axis by most of the clearance), over every face within 1 mm of
+/// a node.
+void narrow_phase_fingerprint() {
+  auto tube = [](double mid_radius, double wall, double length, int n_circ, int n_axial) {
+    mesh::TubeMeshSpec spec;
+    spec.mid_radius = mid_radius;
+    spec.thickness = wall;
+    spec.segments = {Segment{SegmentKind::straight, length, 0.0}};
+    spec.n_circ = n_circ;
+    spec.n_axial = {n_axial};
+    return mesh::build_tube_mesh(spec);
+  };
+  const mesh::ShellMesh outer = tube(1.22, 0.22, 12.0, 16, 12);
+  mesh::ShellMesh inner = tube(0.98, 0.2, 10.0, 12, 9);
+  for (std::size_t n = 0; n < inner.nodes(); ++n) {
+    inner.x(n, 0) += 0.01;  // off the axis: gaps from ~0 to ~0.03 mm around
+    inner.x(n, 2) += 1.0;
+  }
+  const contact::ContactSurface bore(outer, contact::SurfaceSide::inner);
+  const contact::ContactSurface outside(inner, contact::SurfaceSide::outer);
+  std::vector<contact::CandidatePair> pairs;
+  for (std::size_t n = 0; n < outside.nodes(); ++n)
+    for (std::size_t f = 0; f < bore.faces(); ++f)
+      if ((outside.point(n) - bore.point(std::size_t(bore.face_node(f, 0)))).norm() < 1.0)
+        pairs.push_back({int(n), int(f)});
+  const std::vector<contact::NodeContact> nc = contact::closest_faces(outside, bore, pairs);
+  std::size_t found = 0, candidates = 0;
+  double gaps = 0.0, normals = 0.0, xi = 0.0;
+  for (const contact::NodeContact& c : nc) {
+    candidates += std::size_t(c.candidates);
+    if (!c.found()) continue;
+    ++found;
+    gaps += c.projection.gap;
+    normals += c.projection.normal.x();
+    xi += c.projection.xi(0) + c.projection.xi(1);
+  }
+  print_count("narrow_phase.candidates", candidates);
+  print_count("narrow_phase.found", found);
+  print("narrow_phase.gap_sum", gaps);
+  print("narrow_phase.normal_x_sum", normals);
+  print("narrow_phase.xi_sum", xi);
+}
+
 void blas_fingerprint() {
   const std::size_t n = 100'003;
   const Vector x = wave(n, 0.1), y = wave(n, 0.7, 2.0);
@@ -157,5 +204,6 @@ int main() {
   blas_fingerprint();
   tube_fingerprint("mitc4", mesh::ElementType::quad4);
   tube_fingerprint("mitc6", mesh::ElementType::tri6);
+  narrow_phase_fingerprint();
   return 0;
 }
