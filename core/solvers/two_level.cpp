@@ -271,6 +271,34 @@ void VariableBlockJacobi<S>::apply(const Vector& r, const Vector& z) const {
       });
 }
 
+template <class S>
+void VariableBlockJacobi<S>::apply_deflated(const Vector& r, const CsrView& a, const Vector& y,
+                                            const Vector& z) const {
+  check_conformant(*this, r, z, "VariableBlockJacobi::apply_deflated");
+  if (!can_deflate() || a.rows != size() || a.cols != y.size())
+    throw std::invalid_argument(
+        "VariableBlockJacobi::apply_deflated: needs a factor storage and A of the blocks' rows");
+  const exec::View<double*> stored_d = double_;
+  const exec::View<float*> stored_f = single_;
+  const exec::View<std::size_t*> off = off_, soff = stored_off_;
+  const exec::View<int*> a_ptr = a.row_ptr, a_col = a.col;
+  const exec::View<double*> a_val = a.val;
+  const bool single = storage_ == BlockStorage::factor_single;
+  exec::parallel_for(
+      "vbj::apply_deflated", exec::RangePolicy<S>(0, num_blocks()),
+      CTRFE_LAMBDA(stored_d, stored_f, off, soff, single, a_ptr, a_col, a_val, y, r,
+                   z)(std::size_t k) {
+        const std::size_t n = off(k + 1) - off(k);
+        double* zk = z.data() + off(k);
+        for (std::size_t i = 0; i < n; ++i)  // the block's rows of r - A y
+          zk[i] = r(off(k) + i) - row_times(a_ptr, a_col, a_val, y, off(k) + i);
+        if (single)
+          packed_cholesky_solve(stored_f.data() + soff(k), n, zk);
+        else
+          packed_cholesky_solve(stored_d.data() + soff(k), n, zk);
+      });
+}
+
 // ---------------------------------------------------------------------------------------------
 // TwoLevel
 
@@ -486,7 +514,10 @@ void TwoLevel<S>::apply(const Vector& r, const Vector& z) const {
     return;
   }
   // Balanced: M r = Q r + (I - Q A) S (I - A Q) r, Q = P A_c^{-1} P^T.
-  {
+  const auto* blocks = dynamic_cast<const VariableBlockJacobi<S>*>(&smoother_);
+  if (blocks && blocks->can_deflate()) {
+    blocks->apply_deflated(r, ap_dev_, y, z);  // z = S (r - A P y), one pass
+  } else {
     const exec::View<int*> a_ptr = ap_dev_.row_ptr, a_col = ap_dev_.col;
     const exec::View<double*> a_val = ap_dev_.val;
     const Vector r1 = r1_;
@@ -495,8 +526,8 @@ void TwoLevel<S>::apply(const Vector& r, const Vector& z) const {
         CTRFE_LAMBDA(a_ptr, a_col, a_val, y, r, r1)(std::size_t i) {
           r1(i) = r(i) - row_times(a_ptr, a_col, a_val, y, i);  // r1 = (I - A Q) r
         });
+    smoother_.apply(r1_, z);  // z = S r1
   }
-  smoother_.apply(r1_, z);              // z = S r1
   coarse_solve(z, apt_dev_, y2_host_);  // y2 = A_c^{-1} (A P)^T z
   // y - y2 on the host (n_c values), so that the prolongation reads one coarse vector.
   for (std::size_t i = 0; i < coarse_size(); ++i) y_host_(i) -= y2_host_(i);

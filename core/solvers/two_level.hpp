@@ -126,6 +126,13 @@ class VariableBlockJacobi final : public LinearOperator {
   const std::vector<std::size_t>& value_offsets() const { return value_offsets_; }
   /// z = blockdiag(B_k)^{-1} r.
   void apply(const Vector& r, const Vector& z) const override;
+  /// z = blockdiag(B_k)^{-1} (r - A y) in one pass: each block forms its rows of r - A y (A row
+  /// by row) where it then solves, so the deflated residual of TwoLevel's balanced form is
+  /// neither a dispatch of its own nor a vector written and read again. The same arithmetic as
+  /// forming r - A y first. Factor storages only (can_deflate()).
+  /// @throws std::invalid_argument for the inverse storage or A not of size() rows
+  void apply_deflated(const Vector& r, const CsrView& a, const Vector& y, const Vector& z) const;
+  bool can_deflate() const { return storage_ != BlockStorage::inverse; }
 
  private:
   std::vector<std::size_t> offsets_, value_offsets_;

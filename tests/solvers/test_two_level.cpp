@@ -161,6 +161,37 @@ TEST_F(TwoLevelTest, VariableBlockJacobiAppliesTheBlockInverses) {
   EXPECT_GT(Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(ms).eigenvalues().minCoeff(), 0.0);
 }
 
+TEST_F(TwoLevelTest, DeflatedApplyIsTheApplyOfTheDeflatedResidual) {
+  // z = S (r - A y) in one pass must be the two-pass result bit for bit (the same arithmetic).
+  const Index n = 60, nc = 7;
+  const std::vector<std::size_t> offsets = {0, 20, 45, 60};
+  exec::View<double*> values("values", packed_block_size(offsets));
+  std::size_t at = 0;
+  for (std::size_t k = 0; k + 1 < offsets.size(); ++k) {
+    const auto s = Index(offsets[k + 1] - offsets[k]);
+    Eigen::Map<Eigen::MatrixXd>(values.data() + at, s, s) = random_spd(s, unsigned(20 + k));
+    at += std::size_t(s * s);
+  }
+  const CsrMatrix a = random_prolongation(n, nc, 21);  // any n x nc sparse A
+  const ctrfe::solvers::CsrView a_dev = ctrfe::solvers::to_device(a, "a");
+  const Eigen::VectorXd r = random_vector(std::size_t(n), 22),
+                        y = random_vector(std::size_t(nc), 23);
+  const Eigen::VectorXd deflated = r - Eigen::VectorXd(a * y);
+  for (BlockStorage storage : {BlockStorage::factor, BlockStorage::factor_single}) {
+    const VariableBlockJacobi<> m(offsets, values, storage);
+    ASSERT_TRUE(m.can_deflate());
+    Vector one("one", std::size_t(n)), two("two", std::size_t(n));
+    m.apply_deflated(to_view(r), a_dev, to_view(y), one);
+    m.apply(to_view(deflated), two);
+    const Eigen::VectorXd z1 = to_eigen(one), z2 = to_eigen(two);
+    for (Index i = 0; i < n; ++i) ASSERT_EQ(z1(i), z2(i)) << int(storage) << " row " << i;
+  }
+  const VariableBlockJacobi<> inverse(offsets, values, BlockStorage::inverse);
+  EXPECT_FALSE(inverse.can_deflate());
+  Vector z("z", std::size_t(n));
+  EXPECT_THROW(inverse.apply_deflated(to_view(r), a_dev, to_view(y), z), std::invalid_argument);
+}
+
 TEST_F(TwoLevelTest, VariableBlockJacobiNamesTheOffendingBlock) {
   const std::vector<std::size_t> offsets = {0, 4, 9, 12};
   exec::View<double*> values("values", packed_block_size(offsets));
