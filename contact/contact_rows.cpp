@@ -50,21 +50,6 @@ CTRFE_DEVICE_FUNCTION inline void spread(const exec::View<int*>& count,
   }
 }
 
-/// dF/dv_rel of row r at the relative velocity vr: the damping share times eq. (14)'s tangent,
-/// minus the regularised friction's along the tangent plane (the friction on the contactor is
-/// -(its resisting force), so its derivative enters negated).
-CTRFE_DEVICE_FUNCTION inline Mat3 dissipation_tangent(const DissipationLaw& law, const Vec3& vr,
-                                                      const Vec3& n, double lambda, double gap) {
-  Mat3 t = damping_share(gap, law.damping_distance) *
-           detail::damping_law(vr, n, law.damping_normal, law.damping_tangential).dforce_dv;
-  if (law.friction > 0.0)
-    t -= detail::friction_law(split_velocity(vr, n).tangential, law.friction, lambda,
-                              law.friction_velocity)
-             .dforce_dv *
-         (Mat3::Identity() - n * n.transpose());
-  return t;
-}
-
 }  // namespace
 
 void ContactRows::assign(const std::vector<ContactPoint>& points,
@@ -187,6 +172,8 @@ void ContactRows::gather(const Vector& y, bool subtract, bool second) const {
 }
 
 void ContactRows::add_force(double scale, const Vector& y) const {
+  if (scale != 1.0 && scale != -1.0)
+    throw std::invalid_argument("ContactRows::add_force: scale must be +1 or -1");
   if (rows_ == 0) return;
   const exec::View<int*> count = count_;
   const exec::View<double**> grad = grad_, scalars = scalars_, slot = slot_;
@@ -195,8 +182,6 @@ void ContactRows::add_force(double scale, const Vector& y) const {
         for (std::size_t k = 0; k < std::size_t(count(r)); ++k)
           slot(r, k) = scalars(r, 0) * grad(r, k);
       });
-  if (scale != 1.0 && scale != -1.0)
-    throw std::invalid_argument("ContactRows::add_force: scale must be +1 or -1");
   gather(y, scale < 0.0, false);
 }
 

@@ -23,6 +23,7 @@
 #include <cstddef>
 #include <vector>
 
+#include "contact/contact_laws.hpp"
 #include "contact/contact_point.hpp"
 #include "core/exec/kernel.hpp"
 #include "core/exec/view.hpp"
@@ -47,6 +48,25 @@ CTRFE_DEVICE_FUNCTION inline double damping_share(double gap, double d) {
   if (gap >= 2.0 * d) return 0.0;
   const double x = (gap - d) / d;  // 0 .. 1
   return 1.0 - x * x * (3.0 - 2.0 * x);
+}
+
+/// dF/dv_rel of a contact point at the relative velocity vr (normal n, multiplier lambda, gap):
+/// the damping share times eq. (14)'s tangent, minus the regularised friction's along the
+/// tangent plane (the friction on the contactor is -(its resisting force), so its derivative
+/// enters negated). The kernels' and the host assembly's one definition.
+CTRFE_DEVICE_FUNCTION inline Eigen::Matrix3d dissipation_tangent(const DissipationLaw& law,
+                                                                 const Eigen::Vector3d& vr,
+                                                                 const Eigen::Vector3d& n,
+                                                                 double lambda, double gap) {
+  Eigen::Matrix3d t =
+      damping_share(gap, law.damping_distance) *
+      detail::damping_law(vr, n, law.damping_normal, law.damping_tangential).dforce_dv;
+  if (law.friction > 0.0)
+    t -= detail::friction_law(split_velocity(vr, n).tangential, law.friction, lambda,
+                              law.friction_velocity)
+             .dforce_dv *
+         (Eigen::Matrix3d::Identity() - n * n.transpose());
+  return t;
 }
 
 class ContactRows {

@@ -251,17 +251,7 @@ bool TubePairDynamics::constant_mass() const {
 }
 
 Mat3 TubePairDynamics::dissipation_tangent(const ContactPoint& p, const Vec3& v) const {
-  const ContactDissipationOptions& o = options_;
-  Mat3 t = damping_share(p.gap) *
-           contact_damping(v, p.normal, o.damping_normal, o.damping_tangential).dforce_dv;
-  if (o.friction > 0.0) {
-    const Mat3 tangential = Mat3::Identity() - p.normal * p.normal.transpose();
-    const VelocitySplit s = split_velocity(v, p.normal);
-    // The friction on the contactor is -(its resisting force): its derivative enters negated.
-    t -= regularized_friction(s.tangential, o.friction, p.lambda, o.friction_velocity).dforce_dv *
-         tangential;
-  }
-  return t;
+  return contact::dissipation_tangent(law(), v, p.normal, p.lambda, p.gap);
 }
 
 void TubePairDynamics::damping_force(const Vector& v, const Vector& d) {

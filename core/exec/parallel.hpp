@@ -164,6 +164,21 @@ void require_kernel() {
                 "(kernel.hpp); host work over host data is exec::host_parallel_for");
 }
 
+/// Chunk c of nt static chunks of [b, e) (libgomp's schedule(static): the first n % nt one
+/// longer), the split of every dispatch and host task.
+inline void chunk_range(std::int64_t b, std::int64_t e, int nt, int c, std::int64_t& lo,
+                        std::int64_t& hi) {
+  const std::int64_t n = e - b, chunk = n / nt, extra = n % nt, t = c;
+  lo = b + t * chunk + std::min(t, extra);
+  hi = lo + chunk + (t < extra ? 1 : 0);
+}
+
+/// A reduction partial in a cache line (or more) of its own: no false sharing between chunks.
+template <class T>
+struct alignas(64) PartialSlot {
+  T value;
+};
+
 /// run(lo, hi) on contiguous chunks of [b, e), one per thread in thread order, on `threads` OpenMP
 /// threads or (threads == 0) in the calling thread.
 template <class Run>
@@ -174,10 +189,9 @@ void for_chunks(std::int64_t b, std::int64_t e, int threads, const Run& run) {
   }
 #pragma omp parallel num_threads(threads)
   {
-    const std::int64_t nt = omp_get_num_threads(), t = omp_get_thread_num();
-    const std::int64_t n = e - b, chunk = n / nt, extra = n % nt;
-    const std::int64_t lo = b + t * chunk + std::min(t, extra);
-    run(lo, lo + chunk + (t < extra ? 1 : 0));
+    std::int64_t lo = 0, hi = 0;
+    chunk_range(b, e, omp_get_num_threads(), omp_get_thread_num(), lo, hi);
+    run(lo, hi);
   }
 }
 
@@ -190,12 +204,8 @@ T reduce_chunks(std::int64_t b, std::int64_t e, int threads, const Run& run) {
     run(b, e, total);
     return total;
   }
-  // One cache line (or more) per thread's partial, on this stack: no false sharing and no
-  // allocation per call.
-  struct alignas(64) Slot {
-    T value;
-  };
-  std::array<Slot, kMaxThreads> partial;
+  // The partials on this stack: no allocation per call.
+  std::array<PartialSlot<T>, kMaxThreads> partial;
   int used = 1;
   for_chunks(b, e, threads, [&](std::int64_t lo, std::int64_t hi) {
     const int t = omp_get_thread_num();
@@ -206,14 +216,6 @@ T reduce_chunks(std::int64_t b, std::int64_t e, int threads, const Run& run) {
   });
   for (int k = 0; k < used; ++k) Reducer::join(total, partial[static_cast<std::size_t>(k)].value);
   return total;
-}
-
-/// Chunk c of nt static chunks of [b, e): the split for_chunks uses, thread t taking chunk t.
-inline void chunk_range(std::int64_t b, std::int64_t e, int nt, int c, std::int64_t& lo,
-                        std::int64_t& hi) {
-  const std::int64_t n = e - b, chunk = n / nt, extra = n % nt, t = c;
-  lo = b + t * chunk + std::min(t, extra);
-  hi = lo + chunk + (t < extra ? 1 : 0);
 }
 
 /// A kernel dispatch's chunks on the thread pool (thread_pool.hpp).
@@ -235,11 +237,7 @@ struct ReduceJob {
   const Body* body;
   std::int64_t begin, end;
   int chunks;
-  // One cache line (or more) per chunk's partial: no false sharing.
-  struct alignas(64) Slot {
-    T value;
-  };
-  Slot* partial;
+  PartialSlot<T>* partial;
   static void run(const void* self, int c) noexcept {
     const auto& job = *static_cast<const ReduceJob*>(self);
     std::int64_t lo = 0, hi = 0;
@@ -366,7 +364,7 @@ void parallel_reduce(const char* label, const RangePolicy<Space>& policy, const 
     }
     // The partials on this stack (no allocation per call), joined in chunk order.
     using Job = detail::ReduceJob<Body, T, Reducer<T>>;
-    std::array<typename Job::Slot, kMaxThreads> partial;
+    std::array<detail::PartialSlot<T>, kMaxThreads> partial;
     const Job job{&body, b, e, nt, partial.data()};
     detail::ThreadPool::instance().run({&Job::run, &job, nt});
     for (int c = 0; c < nt; ++c)

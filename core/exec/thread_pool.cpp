@@ -131,7 +131,6 @@ void ThreadPool::run(const ChunkJob& job) noexcept {
   if (job.chunks <= 0) return;
   const std::int64_t start = now_ns();
   if (workers_.empty() || job.chunks == 1 || start < solo_until_) {
-    if (!workers_.empty() && job.chunks > 1) ++solo_dispatches_;
     for (int c = 0; c < job.chunks; ++c) job.run(job.context, c);
     return;
   }
@@ -153,7 +152,6 @@ void ThreadPool::run(const ChunkJob& job) noexcept {
   const std::int64_t waited = end - own_end, worked = own_end - start;
   if (waited > kStallFloor && waited > worked) {
     // A worker was descheduled in the middle of its chunk: the caller alone for a while.
-    ++stalls_;
     backoff_ = clean_run_ < kCleanRun && backoff_ > 0 ? std::min(2 * backoff_, kMaxBackoff)
                                                       : kFirstBackoff;
     solo_until_ = end + backoff_;

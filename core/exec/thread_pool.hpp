@@ -56,10 +56,6 @@ class ThreadPool {
   /// Runs the job and returns when every chunk has run.
   void run(const ChunkJob& job) noexcept;
 
-  /// Dispatches run on the caller alone since the pool started (solo mode) and stalls seen.
-  std::uint64_t solo_dispatches() const { return solo_dispatches_; }
-  std::uint64_t stalls() const { return stalls_; }
-
   ~ThreadPool();
 
  private:
@@ -83,7 +79,6 @@ class ThreadPool {
   std::int64_t solo_until_ = 0;
   std::int64_t backoff_ = 0;
   int clean_run_ = 0;  // parallel dispatches since the last stall
-  std::uint64_t solo_dispatches_ = 0, stalls_ = 0;
 };
 
 /// The pool thread running the calling code: 0 for the caller of a dispatch (and any thread

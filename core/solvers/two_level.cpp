@@ -330,6 +330,10 @@ template <class S>
 TwoLevel<S>::TwoLevel(const LinearOperator& smoother, const CsrMatrix& p, const CsrMatrix& ap,
                       TwoLevelForm form)
     : smoother_(smoother), form_(form) {
+  // A block-Jacobi smoother with a factor takes the balanced form's deflation into its own pass.
+  const auto* blocks = dynamic_cast<const VariableBlockJacobi<S>*>(&smoother_);
+  if (form_ == TwoLevelForm::balanced && blocks && blocks->can_deflate())
+    deflating_smoother_ = blocks;
   update(p, ap);
 }
 
@@ -378,7 +382,7 @@ void TwoLevel<S>::update(const CsrMatrix& p, const CsrMatrix& ap) {
     rc_host_ = exec::create_mirror_view(rc_);
     y_host_ = exec::create_mirror_view(y_);
     y2_host_ = Vector::HostMirror("two_level::y2", std::size_t(nc));
-    if (r1_.size() != n) r1_ = Vector("two_level::r1", n);
+    if (!deflating_smoother_ && r1_.size() != n) r1_ = Vector("two_level::r1", n);
     if (nc == 0) return;
     const CsrMatrix coarse_transposed = apt_ * p_;  // = A_c^T, row-major: A_c column-major
     coarse_ = coarse_transposed.transpose();
@@ -514,9 +518,8 @@ void TwoLevel<S>::apply(const Vector& r, const Vector& z) const {
     return;
   }
   // Balanced: M r = Q r + (I - Q A) S (I - A Q) r, Q = P A_c^{-1} P^T.
-  const auto* blocks = dynamic_cast<const VariableBlockJacobi<S>*>(&smoother_);
-  if (blocks && blocks->can_deflate()) {
-    blocks->apply_deflated(r, ap_dev_, y, z);  // z = S (r - A P y), one pass
+  if (deflating_smoother_) {
+    deflating_smoother_->apply_deflated(r, ap_dev_, y, z);  // z = S (r - A P y), one pass
   } else {
     const exec::View<int*> a_ptr = ap_dev_.row_ptr, a_col = ap_dev_.col;
     const exec::View<double*> a_val = ap_dev_.val;

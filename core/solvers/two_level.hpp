@@ -205,6 +205,9 @@ class TwoLevel final : public LinearOperator {
                     const Vector::HostMirror& y_host) const;
 
   const LinearOperator& smoother_;
+  // The smoother when it can apply itself to the deflated residual (VariableBlockJacobi with a
+  // factor, balanced form), else null: then the deflation is a pass of its own into r1_.
+  const VariableBlockJacobi<ExecSpace>* deflating_smoother_ = nullptr;
   TwoLevelForm form_;
   CsrMatrix p_, ap_, pt_, apt_;                // host copies: the set-up and pattern checks
   CsrView p_dev_, ap_dev_, pt_dev_, apt_dev_;  // what the kernels read
@@ -213,8 +216,9 @@ class TwoLevel final : public LinearOperator {
   CsrView coarse_dev_;  // A_c's column-major pattern (column starts, row indices) and values
   Eigen::SimplicialLLT<Eigen::SparseMatrix<double>> llt_;
   std::size_t analyses_ = 0;
-  // Workspace of apply: the restricted residual, the coarse correction and the deflated residual
-  // on the device; the host side of the coarse solves (y2 is the second one's, host only).
+  // Workspace of apply: the restricted residual, the coarse correction and (without a deflating
+  // smoother) the deflated residual on the device; the host side of the coarse solves (y2 is the
+  // second one's, host only).
   Vector rc_, y_, r1_;
   Vector::HostMirror rc_host_, y_host_, y2_host_;
 };
