@@ -43,29 +43,103 @@ namespace {
 constexpr std::size_t packed_row(std::size_t i) { return i * (i + 1) / 2; }
 
 /// z = L^{-T} L^{-1} z for a packed row-major lower factor L (values of type T, arithmetic in
-/// double). Forward: y_i = (z_i - sum_{j<i} L_ij y_j) / L_ii, a dot product over row i; backward:
-/// x_i = y_i / L_ii, then y_j -= L_ij x_i for j < i, an axpy over row i. Both stream L once, row
-/// by row; four partial sums keep the dot product off one dependency chain.
+/// double). Both sweeps take four rows of L at a time, so that each load of z serves four rows:
+/// forward, y_i = (z_i - sum_{j<i} L_ij y_j) / L_ii as four dot products over the rows (two
+/// partial sums each, eight independent chains), then the 4 x 4 triangle; backward, the 4 x 4
+/// triangle first, x_i = y_i / L_ii, then y_j -= sum of the four rows' L_ij x_i for j below them,
+/// an axpy that vectorises. Rows left over (n not a multiple of four) go one at a time.
 template <class T>
 void packed_cholesky_solve(const T* l, std::size_t n, double* z) {
-  for (std::size_t i = 0; i < n; ++i) {
-    const T* row = l + packed_row(i);
-    double s0 = 0.0, s1 = 0.0, s2 = 0.0, s3 = 0.0;
+  std::size_t i = 0;
+  for (; i + 4 <= n; i += 4) {
+    const T* a0 = l + packed_row(i);
+    const T* a1 = l + packed_row(i + 1);
+    const T* a2 = l + packed_row(i + 2);
+    const T* a3 = l + packed_row(i + 3);
+    double s0 = 0.0, s1 = 0.0, s2 = 0.0, s3 = 0.0, t0 = 0.0, t1 = 0.0, t2 = 0.0, t3 = 0.0;
     std::size_t j = 0;
-    for (; j + 4 <= i; j += 4) {
-      s0 += double(row[j]) * z[j];
-      s1 += double(row[j + 1]) * z[j + 1];
-      s2 += double(row[j + 2]) * z[j + 2];
-      s3 += double(row[j + 3]) * z[j + 3];
+    for (; j + 2 <= i; j += 2) {
+      const double z0 = z[j], z1 = z[j + 1];
+      s0 += double(a0[j]) * z0;
+      s1 += double(a1[j]) * z0;
+      s2 += double(a2[j]) * z0;
+      s3 += double(a3[j]) * z0;
+      t0 += double(a0[j + 1]) * z1;
+      t1 += double(a1[j + 1]) * z1;
+      t2 += double(a2[j + 1]) * z1;
+      t3 += double(a3[j + 1]) * z1;
     }
-    for (; j < i; ++j) s0 += double(row[j]) * z[j];
-    z[i] = (z[i] - ((s0 + s1) + (s2 + s3))) / double(row[i]);
+    for (; j < i; ++j) {
+      s0 += double(a0[j]) * z[j];
+      s1 += double(a1[j]) * z[j];
+      s2 += double(a2[j]) * z[j];
+      s3 += double(a3[j]) * z[j];
+    }
+    const double y0 = (z[i] - (s0 + t0)) / double(a0[i]);
+    const double y1 = (z[i + 1] - (s1 + t1) - double(a1[i]) * y0) / double(a1[i + 1]);
+    const double y2 =
+        (z[i + 2] - (s2 + t2) - double(a2[i]) * y0 - double(a2[i + 1]) * y1) / double(a2[i + 2]);
+    const double y3 = (z[i + 3] - (s3 + t3) - double(a3[i]) * y0 - double(a3[i + 1]) * y1 -
+                       double(a3[i + 2]) * y2) /
+                      double(a3[i + 3]);
+    z[i] = y0;
+    z[i + 1] = y1;
+    z[i + 2] = y2;
+    z[i + 3] = y3;
+  }
+  for (; i < n; ++i) {
+    const T* row = l + packed_row(i);
+    double s = 0.0;
+    for (std::size_t j = 0; j < i; ++j) s += double(row[j]) * z[j];
+    z[i] = (z[i] - s) / double(row[i]);
+  }
+  // Backward: the rows left over by the forward grouping are the top ones; take the four-row
+  // groups from the bottom, so the leftovers (the smallest indices) come last.
+  const std::size_t lead = n % 4;
+  for (std::size_t top = n; top >= lead + 4; top -= 4) {
+    const std::size_t r = top - 4;  // rows r .. r + 3
+    const T* a0 = l + packed_row(r);
+    const T* a1 = l + packed_row(r + 1);
+    const T* a2 = l + packed_row(r + 2);
+    const T* a3 = l + packed_row(r + 3);
+    const double x3 = z[r + 3] / double(a3[r + 3]);
+    const double x2 = (z[r + 2] - double(a3[r + 2]) * x3) / double(a2[r + 2]);
+    const double x1 =
+        (z[r + 1] - double(a3[r + 1]) * x3 - double(a2[r + 1]) * x2) / double(a1[r + 1]);
+    const double x0 =
+        (z[r] - double(a3[r]) * x3 - double(a2[r]) * x2 - double(a1[r]) * x1) / double(a0[r]);
+    z[r] = x0;
+    z[r + 1] = x1;
+    z[r + 2] = x2;
+    z[r + 3] = x3;
+    for (std::size_t j = 0; j < r; ++j)
+      z[j] -= (double(a0[j]) * x0 + double(a1[j]) * x1) + (double(a2[j]) * x2 + double(a3[j]) * x3);
+  }
+  for (std::size_t q = lead; q-- > 0;) {
+    const T* row = l + packed_row(q);
+    const double xq = z[q] / double(row[q]);
+    z[q] = xq;
+    for (std::size_t j = 0; j < q; ++j) z[j] -= double(row[j]) * xq;
+  }
+}
+
+/// Row i of a packed upper-triangular n x n block (row i holds columns i .. n-1) starts here.
+constexpr std::size_t upper_row(std::size_t i, std::size_t n) { return i * n - i * (i - 1) / 2; }
+
+/// z = U^{-1} U^{-T} z for a packed row-major upper factor U: forward U^T y = z by axpys over
+/// U's rows, backward U x = y by dot products over them.
+inline void packed_upper_solve(const double* u, std::size_t n, double* z) {
+  for (std::size_t j = 0; j < n; ++j) {
+    const double* row = u + upper_row(j, n);
+    const double yj = z[j] / row[0];
+    z[j] = yj;
+    for (std::size_t m = 1; m < n - j; ++m) z[j + m] -= row[m] * yj;
   }
   for (std::size_t i = n; i-- > 0;) {
-    const T* row = l + packed_row(i);
-    const double xi = z[i] / double(row[i]);
-    z[i] = xi;
-    for (std::size_t j = 0; j < i; ++j) z[j] -= double(row[j]) * xi;
+    const double* row = u + upper_row(i, n);
+    double s = z[i];
+    for (std::size_t m = 1; m < n - i; ++m) s -= row[m] * z[i + m];
+    z[i] = s / row[0];
   }
 }
 
@@ -153,63 +227,91 @@ void VariableBlockJacobi<S>::update(const exec::View<double*>& values) {
               status(k) = kUnsymmetric;
               return;
             }
-        // Cholesky, packed row-major lower L: L_ij = (a_ij - sum_{m<j} L_im L_jm) / L_jj.
-        double* l = work.data() + poff(k);
+        // Cholesky B = U^T U, right-looking on the packed upper rows (row j of U holds U_jm,
+        // m >= j): once row j is scaled, it updates every later row by an axpy over contiguous
+        // memory, which vectorises (the dot-product form's reductions do not, without
+        // reassociation). The lower triangle of B is read, as Eigen's LLT does.
+        double* u = work.data() + poff(k);
+        for (std::size_t i = 0; i < n; ++i)
+          for (std::size_t m = i; m < n; ++m) u[upper_row(i, n) + (m - i)] = a[m * n + i];
+        // Panels of four pivot rows: the panel is factored on its own rows, then every later row
+        // takes the four rows' update in one pass (five loads and a store per eight flops,
+        // instead of two loads and a store per two: the update is load-bound otherwise).
         double d_min = 0.0, d_max = 0.0;
-        for (std::size_t i = 0; i < n; ++i) {
-          double* li = l + packed_row(i);
-          for (std::size_t j = 0; j <= i; ++j) {
-            const double* lj = l + packed_row(j);
-            // The dot product of rows i and j over m < j, in four partial sums (off one
-            // dependency chain: the factor's time is this loop's latency otherwise).
-            double s0 = 0.0, s1 = 0.0, s2 = 0.0, s3 = 0.0;
-            std::size_t m = 0;
-            for (; m + 4 <= j; m += 4) {
-              s0 += li[m] * lj[m];
-              s1 += li[m + 1] * lj[m + 1];
-              s2 += li[m + 2] * lj[m + 2];
-              s3 += li[m + 3] * lj[m + 3];
-            }
-            for (; m < j; ++m) s0 += li[m] * lj[m];
-            const double s = a[i * n + j] - ((s0 + s1) + (s2 + s3));
-            if (j < i) {
-              li[j] = s * lj[j];  // the diagonal slots hold 1 / L_jj while factoring
-            } else if (!(s > 0.0)) {
+        for (std::size_t j0 = 0; j0 < n; j0 += 4) {
+          const std::size_t j1 = std::min(j0 + 4, n);
+          for (std::size_t j = j0; j < j1; ++j) {
+            double* uj = u + upper_row(j, n);
+            if (!(uj[0] > 0.0)) {
               status(k) = kNotSpd;
               return;
-            } else {
-              const double d = std::sqrt(s);
-              li[i] = 1.0 / d;  // a multiply per entry instead of a division (its latency)
-              d_min = i == 0 ? d : std::min(d_min, d);
-              d_max = std::max(d_max, d);
+            }
+            const double d = std::sqrt(uj[0]), inv_d = 1.0 / d;
+            uj[0] = d;
+            d_min = j == 0 ? d : std::min(d_min, d);
+            d_max = std::max(d_max, d);
+            for (std::size_t m = 1; m < n - j; ++m) uj[m] *= inv_d;
+            for (std::size_t i = j + 1; i < j1; ++i) {
+              const double f = uj[i - j];
+              double* ui = u + upper_row(i, n);
+              const double* from = uj + (i - j);
+              for (std::size_t m = 0; m < n - i; ++m) ui[m] -= f * from[m];
+            }
+          }
+          if (j1 - j0 == 4) {
+            const double* r0 = u + upper_row(j0, n);
+            const double* r1 = u + upper_row(j0 + 1, n);
+            const double* r2 = u + upper_row(j0 + 2, n);
+            const double* r3 = u + upper_row(j0 + 3, n);
+            for (std::size_t i = j1; i < n; ++i) {
+              const double* p0 = r0 + (i - j0);
+              const double* p1 = r1 + (i - j0 - 1);
+              const double* p2 = r2 + (i - j0 - 2);
+              const double* p3 = r3 + (i - j0 - 3);
+              const double f0 = p0[0], f1 = p1[0], f2 = p2[0], f3 = p3[0];
+              double* ui = u + upper_row(i, n);
+              for (std::size_t m = 0; m < n - i; ++m)
+                ui[m] -= (f0 * p0[m] + f1 * p1[m]) + (f2 * p2[m] + f3 * p3[m]);
+            }
+          } else {
+            for (std::size_t i = j1; i < n; ++i) {
+              double* ui = u + upper_row(i, n);
+              for (std::size_t j = j0; j < j1; ++j) {
+                const double* from = u + upper_row(j, n) + (i - j);
+                const double f = from[0];
+                for (std::size_t m = 0; m < n - i; ++m) ui[m] -= f * from[m];
+              }
             }
           }
         }
-        for (std::size_t i = 0; i < n; ++i) l[packed_row(i) + i] = 1.0 / l[packed_row(i) + i];
-        // (min L_ii / max L_ii)^2 bounds 1 / cond(B) from above: a cheap singularity screen.
+        // (min U_ii / max U_ii)^2 bounds 1 / cond(B) from above: a cheap singularity screen.
         const double ratio = d_min / d_max;
         if (!(ratio * ratio >= min_rcond)) {
           status(k) = kSingular;
           return;
         }
         if (storage == BlockStorage::inverse) {
-          // B^{-1} column by column: column j = L^{-T} L^{-1} e_j (row j, B^{-1} is symmetric).
+          // B^{-1} column by column: column j = U^{-1} U^{-T} e_j (row j, B^{-1} is symmetric).
           double* inv = out_d.data() + soff(k);
           bool ok = true;
           for (std::size_t j = 0; j < n; ++j) {
             double* col = inv + j * n;
             for (std::size_t i = 0; i < n; ++i) col[i] = i == j ? 1.0 : 0.0;
-            packed_cholesky_solve(l, n, col);
+            packed_upper_solve(u, n, col);
             for (std::size_t i = 0; i < n; ++i) ok = ok && std::isfinite(col[i]);
           }
           status(k) = ok ? kOk : kSingular;
           return;
         }
-        for (std::size_t q = 0; q < packed_row(n); ++q) {
-          if (storage == BlockStorage::factor_single) {
-            out_f(soff(k) + q) = static_cast<float>(l[q]);
-          } else {
-            out_d(soff(k) + q) = l[q];
+        // Stored as the packed row-major lower L = U^T, the layout the solves stream row by row.
+        for (std::size_t i = 0; i < n; ++i) {
+          for (std::size_t j = 0; j <= i; ++j) {
+            const double v = u[upper_row(j, n) + (i - j)];
+            if (storage == BlockStorage::factor_single) {
+              out_f(soff(k) + packed_row(i) + j) = static_cast<float>(v);
+            } else {
+              out_d(soff(k) + packed_row(i) + j) = v;
+            }
           }
         }
         status(k) = kOk;
