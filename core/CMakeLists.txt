@@ -23,6 +23,7 @@ add_library(ctrfe_numerics
   mesh/tube_mesh.cpp
   solvers/krylov.cpp
   solvers/preconditioners.cpp
+  solvers/block_columns.cpp
   solvers/two_level.cpp
   dynamics/second_order_system.cpp dynamics/schemes.cpp dynamics/effective_operator.cpp
 )

@@ -35,7 +35,8 @@ endif()
 # ctrfe_direct is the tests' host reference (direct solutions), not part of the device target.
 ctrfe_add_test(test_solvers
                SOURCES solvers/test_krylov.cpp solvers/test_preconditioners.cpp
-                       solvers/test_two_level.cpp solvers/test_pipelined_cg.cpp ${native_only}
+                       solvers/test_two_level.cpp solvers/test_block_columns.cpp
+                       solvers/test_pipelined_cg.cpp ${native_only}
                        support/kernel_allocation_guard.cpp
                LIBS ctrfe_numerics ctrfe_direct)
 set(native_only "")

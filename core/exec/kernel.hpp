@@ -39,6 +39,19 @@
 #define CTRFE_DEVICE_FUNCTION
 #endif
 
+/// CTRFE_SIMD_SUM(s0, s1) before a loop of sums into s0, s1: lets the compiler split each sum
+/// over the vector lanes and add the lanes at the end (OpenMP's `simd reduction`, the one
+/// reassociation it may do; without it a reduction runs as one chain of dependent additions).
+/// The result then depends on the vector width the build targets (fixed per build, as FMA
+/// contraction is), never on the thread count. Nothing where a device compiler builds: a GPU
+/// thread runs the loop as written.
+#if defined(__CUDACC__) || defined(__HIPCC__) || !defined(_OPENMP)
+#define CTRFE_SIMD_SUM(...)
+#else
+#define CTRFE_PRAGMA(text) _Pragma(#text)
+#define CTRFE_SIMD_SUM(...) CTRFE_PRAGMA(omp simd reduction(+ : __VA_ARGS__))
+#endif
+
 namespace ctrfe::exec {
 
 /// Plain values a kernel may capture (see the file comment); specialise for more.

@@ -42,12 +42,13 @@ namespace {
 /// Row i of a packed lower-triangular block starts at i (i + 1) / 2.
 constexpr std::size_t packed_row(std::size_t i) { return i * (i + 1) / 2; }
 
-/// z = L^{-T} L^{-1} z for a packed row-major lower factor L (values of type T, arithmetic in
-/// double). Both sweeps take four rows of L at a time, so that each load of z serves four rows:
-/// forward, y_i = (z_i - sum_{j<i} L_ij y_j) / L_ii as four dot products over the rows (two
-/// partial sums each, eight independent chains), then the 4 x 4 triangle; backward, the 4 x 4
-/// triangle first, x_i = y_i / L_ii, then y_j -= sum of the four rows' L_ij x_i for j below them,
-/// an axpy that vectorises. Rows left over (n not a multiple of four) go one at a time.
+/// z = L^{-T} L^{-1} z for a packed row-major lower factor L whose diagonal slots hold 1 / L_ii
+/// (values of type T, arithmetic in double): the sweeps multiply, as a division's latency would
+/// sit on their critical path. Both sweeps take four rows of L at a time, so that each load of z
+/// serves four rows: forward, y_i = (z_i - sum_{j<i} L_ij y_j) / L_ii as four dot products over
+/// the rows (split over the vector lanes), then the 4 x 4 triangle; backward, the 4 x 4 triangle
+/// first, x_i = y_i / L_ii, then y_j -= sum of the four rows' L_ij x_i for j below them, an axpy
+/// that vectorises. Rows left over (n not a multiple of four) go one at a time.
 template <class T>
 void packed_cholesky_solve(const T* l, std::size_t n, double* z) {
   std::size_t i = 0;
@@ -56,32 +57,22 @@ void packed_cholesky_solve(const T* l, std::size_t n, double* z) {
     const T* a1 = l + packed_row(i + 1);
     const T* a2 = l + packed_row(i + 2);
     const T* a3 = l + packed_row(i + 3);
-    double s0 = 0.0, s1 = 0.0, s2 = 0.0, s3 = 0.0, t0 = 0.0, t1 = 0.0, t2 = 0.0, t3 = 0.0;
-    std::size_t j = 0;
-    for (; j + 2 <= i; j += 2) {
-      const double z0 = z[j], z1 = z[j + 1];
-      s0 += double(a0[j]) * z0;
-      s1 += double(a1[j]) * z0;
-      s2 += double(a2[j]) * z0;
-      s3 += double(a3[j]) * z0;
-      t0 += double(a0[j + 1]) * z1;
-      t1 += double(a1[j + 1]) * z1;
-      t2 += double(a2[j + 1]) * z1;
-      t3 += double(a3[j + 1]) * z1;
+    double s0 = 0.0, s1 = 0.0, s2 = 0.0, s3 = 0.0;
+    CTRFE_SIMD_SUM(s0, s1, s2, s3)
+    for (std::size_t j = 0; j < i; ++j) {
+      const double zj = z[j];
+      s0 += double(a0[j]) * zj;
+      s1 += double(a1[j]) * zj;
+      s2 += double(a2[j]) * zj;
+      s3 += double(a3[j]) * zj;
     }
-    for (; j < i; ++j) {
-      s0 += double(a0[j]) * z[j];
-      s1 += double(a1[j]) * z[j];
-      s2 += double(a2[j]) * z[j];
-      s3 += double(a3[j]) * z[j];
-    }
-    const double y0 = (z[i] - (s0 + t0)) / double(a0[i]);
-    const double y1 = (z[i + 1] - (s1 + t1) - double(a1[i]) * y0) / double(a1[i + 1]);
+    const double y0 = (z[i] - s0) * double(a0[i]);
+    const double y1 = (z[i + 1] - s1 - double(a1[i]) * y0) * double(a1[i + 1]);
     const double y2 =
-        (z[i + 2] - (s2 + t2) - double(a2[i]) * y0 - double(a2[i + 1]) * y1) / double(a2[i + 2]);
-    const double y3 = (z[i + 3] - (s3 + t3) - double(a3[i]) * y0 - double(a3[i + 1]) * y1 -
-                       double(a3[i + 2]) * y2) /
-                      double(a3[i + 3]);
+        (z[i + 2] - s2 - double(a2[i]) * y0 - double(a2[i + 1]) * y1) * double(a2[i + 2]);
+    const double y3 =
+        (z[i + 3] - s3 - double(a3[i]) * y0 - double(a3[i + 1]) * y1 - double(a3[i + 2]) * y2) *
+        double(a3[i + 3]);
     z[i] = y0;
     z[i + 1] = y1;
     z[i + 2] = y2;
@@ -91,7 +82,7 @@ void packed_cholesky_solve(const T* l, std::size_t n, double* z) {
     const T* row = l + packed_row(i);
     double s = 0.0;
     for (std::size_t j = 0; j < i; ++j) s += double(row[j]) * z[j];
-    z[i] = (z[i] - s) / double(row[i]);
+    z[i] = (z[i] - s) * double(row[i]);
   }
   // Backward: the rows left over by the forward grouping are the top ones; take the four-row
   // groups from the bottom, so the leftovers (the smallest indices) come last.
@@ -102,12 +93,12 @@ void packed_cholesky_solve(const T* l, std::size_t n, double* z) {
     const T* a1 = l + packed_row(r + 1);
     const T* a2 = l + packed_row(r + 2);
     const T* a3 = l + packed_row(r + 3);
-    const double x3 = z[r + 3] / double(a3[r + 3]);
-    const double x2 = (z[r + 2] - double(a3[r + 2]) * x3) / double(a2[r + 2]);
+    const double x3 = z[r + 3] * double(a3[r + 3]);
+    const double x2 = (z[r + 2] - double(a3[r + 2]) * x3) * double(a2[r + 2]);
     const double x1 =
-        (z[r + 1] - double(a3[r + 1]) * x3 - double(a2[r + 1]) * x2) / double(a1[r + 1]);
+        (z[r + 1] - double(a3[r + 1]) * x3 - double(a2[r + 1]) * x2) * double(a1[r + 1]);
     const double x0 =
-        (z[r] - double(a3[r]) * x3 - double(a2[r]) * x2 - double(a1[r]) * x1) / double(a0[r]);
+        (z[r] - double(a3[r]) * x3 - double(a2[r]) * x2 - double(a1[r]) * x1) * double(a0[r]);
     z[r] = x0;
     z[r + 1] = x1;
     z[r + 2] = x2;
@@ -117,7 +108,7 @@ void packed_cholesky_solve(const T* l, std::size_t n, double* z) {
   }
   for (std::size_t q = lead; q-- > 0;) {
     const T* row = l + packed_row(q);
-    const double xq = z[q] / double(row[q]);
+    const double xq = z[q] * double(row[q]);
     z[q] = xq;
     for (std::size_t j = 0; j < q; ++j) z[j] -= double(row[j]) * xq;
   }
@@ -303,10 +294,12 @@ void VariableBlockJacobi<S>::update(const exec::View<double*>& values) {
           status(k) = ok ? kOk : kSingular;
           return;
         }
-        // Stored as the packed row-major lower L = U^T, the layout the solves stream row by row.
+        // Stored as the packed row-major lower L = U^T, the layout the solves stream row by row,
+        // with 1 / L_ii on the diagonal (packed_cholesky_solve).
         for (std::size_t i = 0; i < n; ++i) {
           for (std::size_t j = 0; j <= i; ++j) {
-            const double v = u[upper_row(j, n) + (i - j)];
+            const double l_ij = u[upper_row(j, n) + (i - j)];
+            const double v = j == i ? 1.0 / l_ij : l_ij;
             if (storage == BlockStorage::factor_single) {
               out_f(soff(k) + packed_row(i) + j) = static_cast<float>(v);
             } else {
@@ -356,6 +349,7 @@ void VariableBlockJacobi<S>::apply(const Vector& r, const Vector& z) const {
             const double* inv = stored_d.data() + soff(k);
             for (std::size_t i = 0; i < n; ++i) {
               double s = 0.0;
+              CTRFE_SIMD_SUM(s)
               for (std::size_t j = 0; j < n; ++j) s += inv[i * n + j] * rk[j];
               zk[i] = s;
             }
@@ -374,30 +368,86 @@ void VariableBlockJacobi<S>::apply(const Vector& r, const Vector& z) const {
 }
 
 template <class S>
-void VariableBlockJacobi<S>::apply_deflated(const Vector& r, const CsrView& a, const Vector& y,
-                                            const Vector& z) const {
+void VariableBlockJacobi<S>::apply_deflated(const Vector& r, const BlockColumns& a, const Vector& y,
+                                            const Vector& z,
+                                            const exec::View<double*>& restricted) const {
   check_conformant(*this, r, z, "VariableBlockJacobi::apply_deflated");
-  if (!can_deflate() || a.rows != size() || a.cols != y.size())
+  if (!can_deflate() || a.row_offsets != offsets_ || a.cols_total != y.size() ||
+      (restricted.size() != 0 && restricted.size() != a.num_slots()))
     throw std::invalid_argument(
-        "VariableBlockJacobi::apply_deflated: needs a factor storage and A of the blocks' rows");
+        "VariableBlockJacobi::apply_deflated: needs a factor storage, A cut into these blocks, y "
+        "of A's columns and one restricted value per slot of A (or none)");
   const exec::View<double*> stored_d = double_;
   const exec::View<float*> stored_f = single_;
-  const exec::View<std::size_t*> off = off_, soff = stored_off_;
-  const exec::View<int*> a_ptr = a.row_ptr, a_col = a.col;
+  const exec::View<std::size_t*> off = off_, soff = stored_off_, a_coff = a.col_off,
+                                 a_voff = a.val_off;
+  const exec::View<int*> a_cols = a.cols;
   const exec::View<double*> a_val = a.val;
   const bool single = storage_ == BlockStorage::factor_single;
+  const bool restrict_too = restricted.size() != 0;
   exec::parallel_for(
       "vbj::apply_deflated", exec::RangePolicy<S>(0, num_blocks()),
-      CTRFE_LAMBDA(stored_d, stored_f, off, soff, single, a_ptr, a_col, a_val, y, r,
-                   z)(std::size_t k) {
+      CTRFE_LAMBDA(stored_d, stored_f, off, soff, single, a_coff, a_voff, a_cols, a_val, y, r, z,
+                   restricted, restrict_too)(std::size_t k) {
         const std::size_t n = off(k + 1) - off(k);
         double* zk = z.data() + off(k);
-        for (std::size_t i = 0; i < n; ++i)  // the block's rows of r - A y
-          zk[i] = r(off(k) + i) - row_times(a_ptr, a_col, a_val, y, off(k) + i);
+        const double* ak = a_val.data() + a_voff(k);
+        const std::size_t c0 = a_coff(k), ck = a_coff(k + 1) - c0;
+        // The block's rows of A y, column by column (each row's sum in ascending column order
+        // from zero, as a CSR row product's), then r - A y.
+        // Four columns per pass over the rows (one load and store of z_k for four terms; the
+        // parentheses keep each row's order).
+        for (std::size_t i = 0; i < n; ++i) zk[i] = 0.0;
+        std::size_t c = 0;
+        for (; c + 4 <= ck; c += 4) {
+          const double y0 = y(std::size_t(a_cols(c0 + c))), y1 = y(std::size_t(a_cols(c0 + c + 1))),
+                       y2 = y(std::size_t(a_cols(c0 + c + 2))),
+                       y3 = y(std::size_t(a_cols(c0 + c + 3)));
+          const double* a0 = ak + c * n;
+          const double* a1 = a0 + n;
+          const double* a2 = a1 + n;
+          const double* a3 = a2 + n;
+          for (std::size_t i = 0; i < n; ++i)
+            zk[i] = (((zk[i] + a0[i] * y0) + a1[i] * y1) + a2[i] * y2) + a3[i] * y3;
+        }
+        for (; c < ck; ++c) {
+          const double yc = y(std::size_t(a_cols(c0 + c)));
+          const double* col = ak + c * n;
+          for (std::size_t i = 0; i < n; ++i) zk[i] += col[i] * yc;
+        }
+        for (std::size_t i = 0; i < n; ++i) zk[i] = r(off(k) + i) - zk[i];
         if (single)
           packed_cholesky_solve(stored_f.data() + soff(k), n, zk);
         else
           packed_cholesky_solve(stored_d.data() + soff(k), n, zk);
+        if (!restrict_too) return;
+        // The block's part of A^T z: one dot product per column, four columns at a time (one
+        // load of z for four columns), split over the vector lanes.
+        for (c = 0; c + 4 <= ck; c += 4) {
+          const double* a0 = ak + c * n;
+          const double* a1 = a0 + n;
+          const double* a2 = a1 + n;
+          const double* a3 = a2 + n;
+          double s0 = 0.0, s1 = 0.0, s2 = 0.0, s3 = 0.0;
+          CTRFE_SIMD_SUM(s0, s1, s2, s3)
+          for (std::size_t i = 0; i < n; ++i) {
+            s0 += a0[i] * zk[i];
+            s1 += a1[i] * zk[i];
+            s2 += a2[i] * zk[i];
+            s3 += a3[i] * zk[i];
+          }
+          restricted(c0 + c) = s0;
+          restricted(c0 + c + 1) = s1;
+          restricted(c0 + c + 2) = s2;
+          restricted(c0 + c + 3) = s3;
+        }
+        for (; c < ck; ++c) {
+          const double* col = ak + c * n;
+          double s = 0.0;
+          CTRFE_SIMD_SUM(s)
+          for (std::size_t i = 0; i < n; ++i) s += col[i] * zk[i];
+          restricted(c0 + c) = s;
+        }
       });
 }
 
@@ -466,6 +516,7 @@ void TwoLevel<S>::update(const CsrMatrix& p, const CsrMatrix& ap) {
     std::copy(ap.valuePtr(), ap.valuePtr() + ap.nonZeros(), ap_.valuePtr());
     refill_values(p_dev_, p_);
     refill_values(ap_dev_, ap_);
+    if (deflating_smoother_) refill_values<S>(ap_blocks_, ap_dev_.val);
     refill_coarse();
   } else {
     p_ = p;
@@ -485,6 +536,11 @@ void TwoLevel<S>::update(const CsrMatrix& p, const CsrMatrix& ap) {
     y_host_ = exec::create_mirror_view(y_);
     y2_host_ = Vector::HostMirror("two_level::y2", std::size_t(nc));
     if (!deflating_smoother_ && r1_.size() != n) r1_ = Vector("two_level::r1", n);
+    if (deflating_smoother_) {
+      ap_blocks_ = block_columns(ap_, deflating_smoother_->offsets(), "two_level::ap_blocks");
+      slots_ = Vector("two_level::slots", ap_blocks_.num_slots());
+      slots_host_ = exec::create_mirror_view(slots_);
+    }
     if (nc == 0) return;
     const CsrMatrix coarse_transposed = apt_ * p_;  // = A_c^T, row-major: A_c column-major
     coarse_ = coarse_transposed.transpose();
@@ -557,6 +613,7 @@ void TwoLevel<S>::update(const CsrView& p, const CsrView& ap) {
         "matrices last given on the host");
   exec::deep_copy(p_dev_.val, p.val);
   exec::deep_copy(ap_dev_.val, ap.val);
+  if (deflating_smoother_) refill_values<S>(ap_blocks_, ap_dev_.val);
   if (coarse_size() == 0) return;
   refill_coarse();
   factorize_coarse();
@@ -589,6 +646,11 @@ void TwoLevel<S>::coarse_solve(const Vector& fine, const CsrView& transposed,
         rc(i) = row_times(row_ptr, col, val, fine, i);
       });
   exec::deep_copy(rc_host_, rc_);
+  solve_restricted(y_host);
+}
+
+template <class S>
+void TwoLevel<S>::solve_restricted(const Vector::HostMirror& y_host) const {
   const auto nc = static_cast<Eigen::Index>(coarse_size());
   Eigen::Map<Eigen::VectorXd>(y_host.data(), nc) =
       llt_.solve(Eigen::Map<const Eigen::VectorXd>(rc_host_.data(), nc));
@@ -621,7 +683,12 @@ void TwoLevel<S>::apply(const Vector& r, const Vector& z) const {
   }
   // Balanced: M r = Q r + (I - Q A) S (I - A Q) r, Q = P A_c^{-1} P^T.
   if (deflating_smoother_) {
-    deflating_smoother_->apply_deflated(r, ap_dev_, y, z);  // z = S (r - A P y), one pass
+    // z = S (r - A P y) and the slots of (A P)^T z in one pass; the slots summed on the host
+    // (a few per coarse DOF), where the coarse solve y2 = A_c^{-1} (A P)^T z runs.
+    deflating_smoother_->apply_deflated(r, ap_blocks_, y, z, slots_);
+    exec::deep_copy(slots_host_, slots_);
+    sum_slots(ap_blocks_, slots_host_.data(), rc_host_.data());
+    solve_restricted(y2_host_);
   } else {
     const exec::View<int*> a_ptr = ap_dev_.row_ptr, a_col = ap_dev_.col;
     const exec::View<double*> a_val = ap_dev_.val;
@@ -631,9 +698,9 @@ void TwoLevel<S>::apply(const Vector& r, const Vector& z) const {
         CTRFE_LAMBDA(a_ptr, a_col, a_val, y, r, r1)(std::size_t i) {
           r1(i) = r(i) - row_times(a_ptr, a_col, a_val, y, i);  // r1 = (I - A Q) r
         });
-    smoother_.apply(r1_, z);  // z = S r1
+    smoother_.apply(r1_, z);              // z = S r1
+    coarse_solve(z, apt_dev_, y2_host_);  // y2 = A_c^{-1} (A P)^T z
   }
-  coarse_solve(z, apt_dev_, y2_host_);  // y2 = A_c^{-1} (A P)^T z
   // y - y2 on the host (n_c values), so that the prolongation reads one coarse vector.
   for (std::size_t i = 0; i < coarse_size(); ++i) y_host_(i) -= y2_host_(i);
   exec::deep_copy(y, y_host_);

@@ -54,6 +54,7 @@
 
 #include "core/exec/execution_space.hpp"
 #include "core/exec/view.hpp"
+#include "core/solvers/block_columns.hpp"
 #include "core/solvers/csr_view.hpp"
 #include "core/solvers/linear_operator.hpp"
 #include "core/solvers/preconditioners.hpp"
@@ -126,12 +127,17 @@ class VariableBlockJacobi final : public LinearOperator {
   const std::vector<std::size_t>& value_offsets() const { return value_offsets_; }
   /// z = blockdiag(B_k)^{-1} r.
   void apply(const Vector& r, const Vector& z) const override;
-  /// z = blockdiag(B_k)^{-1} (r - A y) in one pass: each block forms its rows of r - A y (A row
-  /// by row) where it then solves, so the deflated residual of TwoLevel's balanced form is
-  /// neither a dispatch of its own nor a vector written and read again. The same arithmetic as
-  /// forming r - A y first. Factor storages only (can_deflate()).
-  /// @throws std::invalid_argument for the inverse storage or A not of size() rows
-  void apply_deflated(const Vector& r, const CsrView& a, const Vector& y, const Vector& z) const;
+  /// z = blockdiag(B_k)^{-1} (r - A y) in one pass: each block forms its rows of r - A y (A cut
+  /// into this smoother's blocks, dense over each block's columns) where it then solves, so the
+  /// deflated residual of TwoLevel's balanced form is neither a dispatch of its own nor a vector
+  /// written and read again; each row of A y sums as a CSR row product does (the same bits).
+  /// With `restricted` (one value per slot of A, else empty) the same pass also writes the
+  /// blocks' parts of A^T z, summed by sum_slots(): the restriction after the smoother fused
+  /// into it. Factor storages only (can_deflate()).
+  /// @throws std::invalid_argument for the inverse storage, or A not cut into these blocks, or
+  ///         y or `restricted` of the wrong size
+  void apply_deflated(const Vector& r, const BlockColumns& a, const Vector& y, const Vector& z,
+                      const exec::View<double*>& restricted = {}) const;
   bool can_deflate() const { return storage_ != BlockStorage::inverse; }
 
  private:
@@ -203,6 +209,8 @@ class TwoLevel final : public LinearOperator {
   /// y_host = A_c^{-1} T fine: T fine restricted on the device, the coarse solve on the host.
   void coarse_solve(const Vector& fine, const CsrView& transposed,
                     const Vector::HostMirror& y_host) const;
+  /// y_host = A_c^{-1} rc_host_ (the restricted vector already on the host).
+  void solve_restricted(const Vector::HostMirror& y_host) const;
 
   const LinearOperator& smoother_;
   // The smoother when it can apply itself to the deflated residual (VariableBlockJacobi with a
@@ -221,6 +229,11 @@ class TwoLevel final : public LinearOperator {
   // second one's, host only).
   Vector rc_, y_, r1_;
   Vector::HostMirror rc_host_, y_host_, y2_host_;
+  // With a deflating smoother: A P cut into its blocks, and the slots of (A P)^T z its pass
+  // writes (device and host side).
+  BlockColumns ap_blocks_;
+  Vector slots_;
+  Vector::HostMirror slots_host_;
 };
 
 CsrMatrix galerkin_product(const LinearOperator& a, const CsrMatrix& p,

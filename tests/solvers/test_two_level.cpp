@@ -11,6 +11,7 @@
 #include <Eigen/SparseCore>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <random>
 #include <string>
 #include <vector>
@@ -173,7 +174,7 @@ TEST_F(TwoLevelTest, DeflatedApplyIsTheApplyOfTheDeflatedResidual) {
     at += std::size_t(s * s);
   }
   const CsrMatrix a = random_prolongation(n, nc, 21);  // any n x nc sparse A
-  const ctrfe::solvers::CsrView a_dev = ctrfe::solvers::to_device(a, "a");
+  const ctrfe::solvers::BlockColumns a_dev = ctrfe::solvers::block_columns(a, offsets, "a");
   const Eigen::VectorXd r = random_vector(std::size_t(n), 22),
                         y = random_vector(std::size_t(nc), 23);
   const Eigen::VectorXd deflated = r - Eigen::VectorXd(a * y);
@@ -181,10 +182,26 @@ TEST_F(TwoLevelTest, DeflatedApplyIsTheApplyOfTheDeflatedResidual) {
     const VariableBlockJacobi<> m(offsets, values, storage);
     ASSERT_TRUE(m.can_deflate());
     Vector one("one", std::size_t(n)), two("two", std::size_t(n));
-    m.apply_deflated(to_view(r), a_dev, to_view(y), one);
+    Vector slots("slots", a_dev.num_slots());
+    m.apply_deflated(to_view(r), a_dev, to_view(y), one, slots);
     m.apply(to_view(deflated), two);
     const Eigen::VectorXd z1 = to_eigen(one), z2 = to_eigen(two);
     for (Index i = 0; i < n; ++i) ASSERT_EQ(z1(i), z2(i)) << int(storage) << " row " << i;
+    // The fused restriction is A^T z summed in another order: it agrees with Eigen's to the
+    // a-priori bound of a dot product, |error| <= gamma_n |A|^T |z|, gamma_n = n u / (1 - n u),
+    // doubled for the two orders.
+    const Eigen::VectorXd restricted = to_eigen(slots);
+    Eigen::VectorXd summed(nc);
+    ctrfe::solvers::sum_slots(a_dev, restricted.data(), summed.data());
+    const Eigen::VectorXd expected = a.transpose() * z1;
+    const Eigen::VectorXd bound = Eigen::MatrixXd(a).cwiseAbs().transpose() * z1.cwiseAbs();
+    const double u = std::numeric_limits<double>::epsilon() / 2, gamma = n * u / (1 - n * u);
+    for (Index j = 0; j < nc; ++j)
+      EXPECT_LE(std::abs(summed(j) - expected(j)), 2 * gamma * bound(j)) << "column " << j;
+    // Without slots, the same z.
+    Vector three("three", std::size_t(n));
+    m.apply_deflated(to_view(r), a_dev, to_view(y), three);
+    for (Index i = 0; i < n; ++i) ASSERT_EQ(to_eigen(three)(i), z1(i)) << "row " << i;
   }
   const VariableBlockJacobi<> inverse(offsets, values, BlockStorage::inverse);
   EXPECT_FALSE(inverse.can_deflate());
