@@ -85,6 +85,52 @@ void refill_values(const BlockColumns& b, const exec::View<double*>& csr_values)
       });
 }
 
+template <class S>
+void restrict_by_blocks(const BlockColumns& b, const exec::View<double*>& z,
+                        const exec::View<double*>& slots) {
+  if (z.size() != b.rows || slots.size() != b.num_slots())
+    throw std::invalid_argument("restrict_by_blocks: z of " + std::to_string(z.size()) +
+                                " rows and " + std::to_string(slots.size()) + " slots for " +
+                                std::to_string(b.rows) + " rows and " +
+                                std::to_string(b.num_slots()) + " slots");
+  const exec::View<std::size_t*> row_off = b.row_off, col_off = b.col_off, val_off = b.val_off;
+  const exec::View<double*> val = b.val;
+  exec::parallel_for(
+      "block_columns::restrict", exec::RangePolicy<S>(0, b.num_blocks()),
+      CTRFE_LAMBDA(row_off, col_off, val_off, val, z, slots)(std::size_t k) {
+        block_transpose_times(val.data() + val_off(k), row_off(k + 1) - row_off(k),
+                              col_off(k + 1) - col_off(k), z.data() + row_off(k),
+                              slots.data() + col_off(k));
+      });
+}
+
+template <class S>
+void add_product_by_blocks(const BlockColumns& b, const exec::View<double*>& y,
+                           const exec::View<double*>& z) {
+  if (y.size() != b.cols_total || z.size() != b.rows)
+    throw std::invalid_argument("add_product_by_blocks: y of " + std::to_string(y.size()) +
+                                " and z of " + std::to_string(z.size()) + " values for a " +
+                                std::to_string(b.rows) + " x " + std::to_string(b.cols_total) +
+                                " matrix");
+  const exec::View<std::size_t*> row_off = b.row_off, col_off = b.col_off, val_off = b.val_off;
+  const exec::View<int*> cols = b.cols;
+  const exec::View<double*> val = b.val;
+  exec::parallel_for(
+      "block_columns::add_product", exec::RangePolicy<S>(0, b.num_blocks()),
+      CTRFE_LAMBDA(row_off, col_off, val_off, cols, val, y, z)(std::size_t k) {
+        // The rows in chunks a stack buffer holds (a kernel allocates nothing).
+        constexpr std::size_t kChunk = 64;
+        double acc[kChunk];
+        const std::size_t nk = row_off(k + 1) - row_off(k), c0 = col_off(k);
+        for (std::size_t i0 = 0; i0 < nk; i0 += kChunk) {
+          const std::size_t m = nk - i0 < kChunk ? nk - i0 : kChunk;
+          block_times(val.data() + val_off(k), nk, col_off(k + 1) - c0, cols.data() + c0, y, i0, m,
+                      acc);
+          for (std::size_t i = 0; i < m; ++i) z(row_off(k) + i0 + i) += acc[i];
+        }
+      });
+}
+
 void sum_slots(const BlockColumns& b, const double* slots, double* out) {
   for (std::size_t j = 0; j < b.cols_total; ++j) {
     double s = 0.0;
@@ -94,9 +140,15 @@ void sum_slots(const BlockColumns& b, const double* slots, double* out) {
   }
 }
 
-template void refill_values<exec::Serial>(const BlockColumns&, const exec::View<double*>&);
-template void refill_values<exec::OpenMP>(const BlockColumns&, const exec::View<double*>&);
-template void refill_values<exec::DefaultExecutionSpace>(const BlockColumns&,
-                                                         const exec::View<double*>&);
+#define CTRFE_BLOCK_COLUMNS_INSTANTIATE(S)                                                \
+  template void refill_values<S>(const BlockColumns&, const exec::View<double*>&);        \
+  template void restrict_by_blocks<S>(const BlockColumns&, const exec::View<double*>&,    \
+                                      const exec::View<double*>&);                        \
+  template void add_product_by_blocks<S>(const BlockColumns&, const exec::View<double*>&, \
+                                         const exec::View<double*>&);
+CTRFE_BLOCK_COLUMNS_INSTANTIATE(exec::Serial)
+CTRFE_BLOCK_COLUMNS_INSTANTIATE(exec::OpenMP)
+CTRFE_BLOCK_COLUMNS_INSTANTIATE(exec::DefaultExecutionSpace)
+#undef CTRFE_BLOCK_COLUMNS_INSTANTIATE
 
 }  // namespace ctrfe::solvers

@@ -23,6 +23,7 @@
 #include <vector>
 
 #include "core/exec/execution_space.hpp"
+#include "core/exec/kernel.hpp"
 #include "core/exec/view.hpp"
 #include "core/solvers/csr_view.hpp"
 
@@ -44,6 +45,67 @@ struct BlockColumns {
   std::size_t num_slots() const { return gather_slot.size(); }
 };
 
+/// acc[i] = row i0 + i of one block times y, for i < m: the block's n_k x c_k values `a`
+/// (column-major), its columns `cols`. Four columns per pass over the rows (one load and store
+/// of acc for four terms); the parentheses keep each row's sum in ascending column order from
+/// zero, as a CSR row product's.
+template <class Y>
+CTRFE_DEVICE_FUNCTION inline void block_times(const double* a, std::size_t nk, std::size_t ck,
+                                              const int* cols, const Y& y, std::size_t i0,
+                                              std::size_t m, double* acc) {
+  for (std::size_t i = 0; i < m; ++i) acc[i] = 0.0;
+  std::size_t c = 0;
+  for (; c + 4 <= ck; c += 4) {
+    const double y0 = y(std::size_t(cols[c])), y1 = y(std::size_t(cols[c + 1])),
+                 y2 = y(std::size_t(cols[c + 2])), y3 = y(std::size_t(cols[c + 3]));
+    const double* a0 = a + c * nk + i0;
+    const double* a1 = a0 + nk;
+    const double* a2 = a1 + nk;
+    const double* a3 = a2 + nk;
+    for (std::size_t i = 0; i < m; ++i)
+      acc[i] = (((acc[i] + a0[i] * y0) + a1[i] * y1) + a2[i] * y2) + a3[i] * y3;
+  }
+  for (; c < ck; ++c) {
+    const double yc = y(std::size_t(cols[c]));
+    const double* col = a + c * nk + i0;
+    for (std::size_t i = 0; i < m; ++i) acc[i] += col[i] * yc;
+  }
+}
+
+/// out[c] = column c of one block (n_k x c_k, column-major) dotted with z (the block's rows):
+/// the block's slots of A^T z. Four columns at a time (one load of z for four), each sum split
+/// over the vector lanes.
+CTRFE_DEVICE_FUNCTION inline void block_transpose_times(const double* a, std::size_t nk,
+                                                        std::size_t ck, const double* z,
+                                                        double* out) {
+  std::size_t c = 0;
+  for (; c + 4 <= ck; c += 4) {
+    const double* a0 = a + c * nk;
+    const double* a1 = a0 + nk;
+    const double* a2 = a1 + nk;
+    const double* a3 = a2 + nk;
+    double s0 = 0.0, s1 = 0.0, s2 = 0.0, s3 = 0.0;
+    CTRFE_SIMD_SUM(s0, s1, s2, s3)
+    for (std::size_t i = 0; i < nk; ++i) {
+      s0 += a0[i] * z[i];
+      s1 += a1[i] * z[i];
+      s2 += a2[i] * z[i];
+      s3 += a3[i] * z[i];
+    }
+    out[c] = s0;
+    out[c + 1] = s1;
+    out[c + 2] = s2;
+    out[c + 3] = s3;
+  }
+  for (; c < ck; ++c) {
+    const double* col = a + c * nk;
+    double s = 0.0;
+    CTRFE_SIMD_SUM(s)
+    for (std::size_t i = 0; i < nk; ++i) s += col[i] * z[i];
+    out[c] = s;
+  }
+}
+
 /// The blocked copy of the compressed row-major `a`, cut at `row_offsets` (0 = first < ... <
 /// last = a.rows()), with a's values.
 /// @throws std::invalid_argument if the offsets do not cut a's rows
@@ -55,6 +117,18 @@ BlockColumns block_columns(const CsrMatrix& a, const std::vector<std::size_t>& r
 /// @throws std::invalid_argument if `csr_values` is not of that pattern's size
 template <class ExecSpace = exec::DefaultExecutionSpace>
 void refill_values(const BlockColumns& b, const exec::View<double*>& csr_values);
+
+/// slots = the blocks' parts of A^T z (z of A's rows), one kernel over blocks; sum_slots() gives
+/// A^T z. @throws std::invalid_argument on sizes that do not match
+template <class ExecSpace = exec::DefaultExecutionSpace>
+void restrict_by_blocks(const BlockColumns& b, const exec::View<double*>& z,
+                        const exec::View<double*>& slots);
+
+/// z += A y, one kernel over blocks (each row's A y summed as block_times does, then added).
+/// @throws std::invalid_argument on sizes that do not match
+template <class ExecSpace = exec::DefaultExecutionSpace>
+void add_product_by_blocks(const BlockColumns& b, const exec::View<double*>& y,
+                           const exec::View<double*>& z);
 
 /// out[j] = sum of column j's slots (host memory, out of b.cols_total values).
 void sum_slots(const BlockColumns& b, const double* slots, double* out);

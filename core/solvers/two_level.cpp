@@ -393,61 +393,15 @@ void VariableBlockJacobi<S>::apply_deflated(const Vector& r, const BlockColumns&
         double* zk = z.data() + off(k);
         const double* ak = a_val.data() + a_voff(k);
         const std::size_t c0 = a_coff(k), ck = a_coff(k + 1) - c0;
-        // The block's rows of A y, column by column (each row's sum in ascending column order
-        // from zero, as a CSR row product's), then r - A y.
-        // Four columns per pass over the rows (one load and store of z_k for four terms; the
-        // parentheses keep each row's order).
-        for (std::size_t i = 0; i < n; ++i) zk[i] = 0.0;
-        std::size_t c = 0;
-        for (; c + 4 <= ck; c += 4) {
-          const double y0 = y(std::size_t(a_cols(c0 + c))), y1 = y(std::size_t(a_cols(c0 + c + 1))),
-                       y2 = y(std::size_t(a_cols(c0 + c + 2))),
-                       y3 = y(std::size_t(a_cols(c0 + c + 3)));
-          const double* a0 = ak + c * n;
-          const double* a1 = a0 + n;
-          const double* a2 = a1 + n;
-          const double* a3 = a2 + n;
-          for (std::size_t i = 0; i < n; ++i)
-            zk[i] = (((zk[i] + a0[i] * y0) + a1[i] * y1) + a2[i] * y2) + a3[i] * y3;
-        }
-        for (; c < ck; ++c) {
-          const double yc = y(std::size_t(a_cols(c0 + c)));
-          const double* col = ak + c * n;
-          for (std::size_t i = 0; i < n; ++i) zk[i] += col[i] * yc;
-        }
+        // The block's rows of A y (summed as a CSR row product: the same bits), then r - A y.
+        block_times(ak, n, ck, a_cols.data() + c0, y, 0, n, zk);
         for (std::size_t i = 0; i < n; ++i) zk[i] = r(off(k) + i) - zk[i];
         if (single)
           packed_cholesky_solve(stored_f.data() + soff(k), n, zk);
         else
           packed_cholesky_solve(stored_d.data() + soff(k), n, zk);
         if (!restrict_too) return;
-        // The block's part of A^T z: one dot product per column, four columns at a time (one
-        // load of z for four columns), split over the vector lanes.
-        for (c = 0; c + 4 <= ck; c += 4) {
-          const double* a0 = ak + c * n;
-          const double* a1 = a0 + n;
-          const double* a2 = a1 + n;
-          const double* a3 = a2 + n;
-          double s0 = 0.0, s1 = 0.0, s2 = 0.0, s3 = 0.0;
-          CTRFE_SIMD_SUM(s0, s1, s2, s3)
-          for (std::size_t i = 0; i < n; ++i) {
-            s0 += a0[i] * zk[i];
-            s1 += a1[i] * zk[i];
-            s2 += a2[i] * zk[i];
-            s3 += a3[i] * zk[i];
-          }
-          restricted(c0 + c) = s0;
-          restricted(c0 + c + 1) = s1;
-          restricted(c0 + c + 2) = s2;
-          restricted(c0 + c + 3) = s3;
-        }
-        for (; c < ck; ++c) {
-          const double* col = ak + c * n;
-          double s = 0.0;
-          CTRFE_SIMD_SUM(s)
-          for (std::size_t i = 0; i < n; ++i) s += col[i] * zk[i];
-          restricted(c0 + c) = s;
-        }
+        block_transpose_times(ak, n, ck, zk, restricted.data() + c0);  // its part of A^T z
       });
 }
 
@@ -483,9 +437,9 @@ TwoLevel<S>::TwoLevel(const LinearOperator& smoother, const CsrMatrix& p, const 
                       TwoLevelForm form)
     : smoother_(smoother), form_(form) {
   // A block-Jacobi smoother with a factor takes the balanced form's deflation into its own pass.
-  const auto* blocks = dynamic_cast<const VariableBlockJacobi<S>*>(&smoother_);
-  if (form_ == TwoLevelForm::balanced && blocks && blocks->can_deflate())
-    deflating_smoother_ = blocks;
+  block_smoother_ = dynamic_cast<const VariableBlockJacobi<S>*>(&smoother_);
+  if (form_ == TwoLevelForm::balanced && block_smoother_ && block_smoother_->can_deflate())
+    deflating_smoother_ = block_smoother_;
   update(p, ap);
 }
 
@@ -516,6 +470,7 @@ void TwoLevel<S>::update(const CsrMatrix& p, const CsrMatrix& ap) {
     std::copy(ap.valuePtr(), ap.valuePtr() + ap.nonZeros(), ap_.valuePtr());
     refill_values(p_dev_, p_);
     refill_values(ap_dev_, ap_);
+    if (block_smoother_) refill_values<S>(p_blocks_, p_dev_.val);
     if (deflating_smoother_) refill_values<S>(ap_blocks_, ap_dev_.val);
     refill_coarse();
   } else {
@@ -536,6 +491,11 @@ void TwoLevel<S>::update(const CsrMatrix& p, const CsrMatrix& ap) {
     y_host_ = exec::create_mirror_view(y_);
     y2_host_ = Vector::HostMirror("two_level::y2", std::size_t(nc));
     if (!deflating_smoother_ && r1_.size() != n) r1_ = Vector("two_level::r1", n);
+    if (block_smoother_) {
+      p_blocks_ = block_columns(p_, block_smoother_->offsets(), "two_level::p_blocks");
+      p_slots_ = Vector("two_level::p_slots", p_blocks_.num_slots());
+      p_slots_host_ = exec::create_mirror_view(p_slots_);
+    }
     if (deflating_smoother_) {
       ap_blocks_ = block_columns(ap_, deflating_smoother_->offsets(), "two_level::ap_blocks");
       slots_ = Vector("two_level::slots", ap_blocks_.num_slots());
@@ -613,6 +573,7 @@ void TwoLevel<S>::update(const CsrView& p, const CsrView& ap) {
         "matrices last given on the host");
   exec::deep_copy(p_dev_.val, p.val);
   exec::deep_copy(ap_dev_.val, ap.val);
+  if (block_smoother_) refill_values<S>(p_blocks_, p_dev_.val);
   if (deflating_smoother_) refill_values<S>(ap_blocks_, ap_dev_.val);
   if (coarse_size() == 0) return;
   refill_coarse();
@@ -667,14 +628,26 @@ void TwoLevel<S>::apply(const Vector& r, const Vector& z) const {
   const exec::View<int*> p_ptr = p_dev_.row_ptr, p_col = p_dev_.col;
   const exec::View<double*> p_val = p_dev_.val;
   const Vector y = y_;
+  const bool by_blocks = p_blocks_.rows == n;  // P cut into the smoother's blocks
   const auto prolong = [&] {
+    if (by_blocks) {
+      add_product_by_blocks<S>(p_blocks_, y, z);
+      return;
+    }
     exec::parallel_for(
         "two_level::prolong", exec::RangePolicy<S>(0, n),
         CTRFE_LAMBDA(p_ptr, p_col, p_val, y, z)(std::size_t i) {
           z(i) += row_times(p_ptr, p_col, p_val, y, i);
         });
   };
-  coarse_solve(r, pt_dev_, y_host_);  // y = A_c^{-1} P^T r
+  if (by_blocks) {  // y = A_c^{-1} P^T r, P^T r by blocks and slots
+    restrict_by_blocks<S>(p_blocks_, r, p_slots_);
+    exec::deep_copy(p_slots_host_, p_slots_);
+    sum_slots(p_blocks_, p_slots_host_.data(), rc_host_.data());
+    solve_restricted(y_host_);
+  } else {
+    coarse_solve(r, pt_dev_, y_host_);
+  }
   exec::deep_copy(y, y_host_);
   if (form_ == TwoLevelForm::additive) {
     smoother_.apply(r, z);

@@ -35,9 +35,14 @@
 /// sparsity of P grown by one element layer). Then one application is: P^T r and a coarse solve,
 /// r1 = r - (A P) y, z = S r1, (A P)^T z and a coarse solve, z += P (y - y2): two sparse mat-vecs
 /// with P, two with A P, two coarse triangular solve pairs and one smoother, no operator apply.
-/// Transposes are stored (P^T, (A P)^T as CSR) so every product is a parallel loop over rows
-/// that gathers, never scatters: deterministic and independent of the thread count, as the other
-/// preconditioners are.
+/// With a VariableBlockJacobi smoother P and A P are also kept cut into its blocks, dense over
+/// each block's columns (block_columns.hpp), and the application is three dispatches: P^T r by
+/// blocks (partial sums per block and column, "slots"), the smoother's pass that forms its
+/// blocks' rows of r - (A P) y, solves, and writes its blocks' slots of (A P)^T z, and the
+/// prolongation by blocks; the slots are summed on the host beside the coarse solves. Otherwise
+/// transposes are stored (P^T, (A P)^T as CSR) so every product is a parallel loop over rows that
+/// gathers. Either way nothing scatters: deterministic and independent of the thread count, as
+/// the other preconditioners are.
 ///
 /// **Coarse solve.** Eigen::SimplicialLLT (AMD ordering) on the host: A_c is small (6 per coarse
 /// station of a tube, ~200-700 here) and banded, so its factor and solves cost far less than one
@@ -76,14 +81,15 @@ enum class BlockStorage {
 /// and which makes their iterations grow like 1/h around). Block k is rows and columns
 /// [offsets[k], offsets[k+1]).
 ///
-/// Set-up: each block is Cholesky-factored (Eigen::LLT, n_k^3 / 3 flops) in a parallel loop over
-/// blocks; then, per BlockStorage, the factor L is kept (packed lower triangle, in double or in
-/// single precision) or the explicit inverse formed (2 n_k^3 more flops). Every apply costs
-/// 2 n_k^2 flops per block; for blocks of ring size (80 x 80 and up: a tube's ring blocks are as
-/// many bytes as its element matrices) it is limited by what it reads once the blocks leave the
-/// cache: n_k^2 doubles for the inverse, n_k^2 / 2 for the factor, n_k^2 / 2 floats for the
-/// single-precision factor. Measured on the tube (perf/krylov_refinement.md): the factor's apply
-/// is as fast as the inverse's and its set-up 2-3x cheaper, so the factor is the default.
+/// Set-up: each block is Cholesky-factored (n_k^3 / 3 flops; right-looking on packed upper rows
+/// in panels of four, so the update is vectorised axpys) in a parallel loop over blocks; then,
+/// per BlockStorage, the factor L is kept (packed lower triangle, in double or in single
+/// precision) or the explicit inverse formed (2 n_k^3 more flops). Every apply costs 2 n_k^2
+/// flops per block. With the sweeps taking four rows per load and their dot products split over
+/// the vector lanes it is bound by arithmetic, not by the bytes it reads, on the 80 x 80 ring
+/// blocks (perf/bench_smoother: the single-precision factor, half the bytes, is no faster; the
+/// inverse, twice the bytes, as fast). Measured on the tube (perf/krylov_refinement.md): the
+/// factor's set-up is 2-3x cheaper than the inverse's, so the factor is the default.
 ///
 /// Single precision keeps M SPD. M = (L~ L~^T)^{-1} with L~ the rounded factor is symmetric and
 /// positive definite for any L~ with a non-zero diagonal; only its closeness to B^{-1} suffers
@@ -216,6 +222,10 @@ class TwoLevel final : public LinearOperator {
   // The smoother when it can apply itself to the deflated residual (VariableBlockJacobi with a
   // factor, balanced form), else null: then the deflation is a pass of its own into r1_.
   const VariableBlockJacobi<ExecSpace>* deflating_smoother_ = nullptr;
+  // The smoother when it is a VariableBlockJacobi (any storage, any form), else null: then P
+  // is also cut into its blocks (p_blocks_), for the restriction P^T r by slots and the
+  // prolongation by block columns.
+  const VariableBlockJacobi<ExecSpace>* block_smoother_ = nullptr;
   TwoLevelForm form_;
   CsrMatrix p_, ap_, pt_, apt_;                // host copies: the set-up and pattern checks
   CsrView p_dev_, ap_dev_, pt_dev_, apt_dev_;  // what the kernels read
@@ -234,6 +244,10 @@ class TwoLevel final : public LinearOperator {
   BlockColumns ap_blocks_;
   Vector slots_;
   Vector::HostMirror slots_host_;
+  // With a block smoother: P cut into its blocks and the slots of P^T r.
+  BlockColumns p_blocks_;
+  Vector p_slots_;
+  Vector::HostMirror p_slots_host_;
 };
 
 CsrMatrix galerkin_product(const LinearOperator& a, const CsrMatrix& p,

@@ -6,6 +6,8 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
+#include <cmath>
+#include <limits>
 #include <random>
 #include <stdexcept>
 #include <vector>
@@ -119,6 +121,46 @@ TEST_F(BlockColumnsTest, RefillEqualsAFreshBuildAndBadInputIsRefused) {
   EXPECT_THROW(block_columns(a, {0, 13, 39}, "b"), std::invalid_argument);  // not all rows
   EXPECT_THROW(block_columns(a, {0, 26, 13, 40}, "b"), std::invalid_argument);
   EXPECT_THROW(block_columns(a, {5, 40}, "b"), std::invalid_argument);
+}
+
+TEST_F(BlockColumnsTest, ProductsByBlocksAreTheCsrProducts) {
+  const CsrMatrix a = banded(100, 15, 9);
+  // A block of one row, and one of 70 (more than add_product_by_blocks' chunk of 64 rows).
+  const std::vector<std::size_t> offsets = {0, 5, 75, 76, 100};
+  const BlockColumns b = block_columns(a, offsets, "b");
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  Eigen::VectorXd y(a.cols()), z0(a.rows()), w(a.rows());
+  for (auto* v : {&y, &z0, &w})
+    for (auto& x : *v) x = u(rng);
+  const auto y_dev = exec::View<double*>("y", std::size_t(y.size()));
+  const auto z_dev = exec::View<double*>("z", std::size_t(z0.size()));
+  const auto w_dev = exec::View<double*>("w", std::size_t(w.size()));
+  exec::copy_from_host(y_dev, y.data(), std::size_t(y.size()));
+  exec::copy_from_host(z_dev, z0.data(), std::size_t(z0.size()));
+  exec::copy_from_host(w_dev, w.data(), std::size_t(w.size()));
+  // z += A y: each row summed in column order from zero, as Eigen's row-major product: equal.
+  ctrfe::solvers::add_product_by_blocks(b, y_dev, z_dev);
+  const Eigen::VectorXd expected = z0 + Eigen::VectorXd(a * y);
+  const auto z = exec::create_mirror_view(z_dev);
+  exec::deep_copy(z, z_dev);
+  for (Index i = 0; i < a.rows(); ++i) ASSERT_EQ(z(std::size_t(i)), expected(i)) << "row " << i;
+  // A^T w by slots: another summation order, so within the a-priori bound of a dot product of
+  // length n, |error| <= gamma_n |A|^T |w| (gamma_n = n u / (1 - n u)), twice for two orders.
+  const auto slots = exec::View<double*>("slots", b.num_slots());
+  ctrfe::solvers::restrict_by_blocks(b, w_dev, slots);
+  const auto slots_host = exec::create_mirror_view(slots);
+  exec::deep_copy(slots_host, slots);
+  Eigen::VectorXd restricted(a.cols());
+  ctrfe::solvers::sum_slots(b, slots_host.data(), restricted.data());
+  const Eigen::VectorXd exact = a.transpose() * w;
+  const Eigen::VectorXd bound = Eigen::MatrixXd(a).cwiseAbs().transpose() * w.cwiseAbs();
+  const double unit = std::numeric_limits<double>::epsilon() / 2;
+  const double gamma = double(a.rows()) * unit / (1 - double(a.rows()) * unit);
+  for (Index j = 0; j < a.cols(); ++j)
+    EXPECT_LE(std::abs(restricted(j) - exact(j)), 2 * gamma * bound(j)) << "column " << j;
+  EXPECT_THROW(ctrfe::solvers::restrict_by_blocks(b, y_dev, slots), std::invalid_argument);
+  EXPECT_THROW(ctrfe::solvers::add_product_by_blocks(b, z_dev, z_dev), std::invalid_argument);
 }
 
 }  // namespace
