@@ -287,8 +287,8 @@ int main(int argc, char** argv) {
       "largest lag of the distal section behind the base: %.4e deg about the base "
       "tangent (misalignment %.4e deg); of the distal centroid about the axis %.4e deg\n",
       worst.about_axis * 180 / pi, worst.total * 180 / pi, worst_centroid * 180 / pi);
-  std::printf("kernels (top 8 by time):\n");
-  for (std::size_t i = 0; i < kernel_rows.size() && i < 8; ++i)
+  std::printf("kernels (top 16 by time):\n");
+  for (std::size_t i = 0; i < kernel_rows.size() && i < 16; ++i)
     std::printf("  %-32s %9.3f s %9ld calls\n", kernel_rows[i].name.c_str(), kernel_rows[i].seconds,
                 kernel_rows[i].calls);
   if (!args.series.empty()) {

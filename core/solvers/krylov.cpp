@@ -178,9 +178,8 @@ SolveResult Cg<S>::solve(const LinearOperator& a, const LinearOperator& m, const
     if (std::string why = operator_breakdown(p_q, k); !why.empty())
       return monitor.fail(std::move(why));
     const double alpha = rho / p_q;
-    blas::axpy<S>(alpha, p_, x);    // x = x + alpha p
-    blas::axpy<S>(-alpha, q_, r_);  // r = r - alpha q
-    if (monitor.record(k, blas::norm2<S>(r_))) return result;
+    // x = x + alpha p, r = r - alpha q, ||r||: one pass.
+    if (monitor.record(k, blas::advance<S>(alpha, p_, q_, x, r_))) return result;
     m.apply(r_, z_);                               // z = M r
     const double rho_next = blas::dot<S>(r_, z_);  // (r_{k+1}, z_{k+1})
     if (std::string why = preconditioner_breakdown(rho_next, k); !why.empty())

@@ -81,6 +81,22 @@ void axpy(double a, const Vector& x, const Vector& y) {
       CTRFE_LAMBDA(a, x, y)(std::size_t i) { y(i) += a * x(i); });
 }
 
+/// CG's step in one pass: x = x + alpha p, r = r - alpha q, and returns ||r||_2 of the new r
+/// (4n reads, 2n writes). The same values, bit for bit, as axpy, axpy and norm2 in turn.
+template <class ExecSpace = exec::DefaultExecutionSpace>
+double advance(double alpha, const Vector& p, const Vector& q, const Vector& x, const Vector& r) {
+  double s = 0.0;
+  exec::parallel_reduce(
+      "krylov::advance", exec::RangePolicy<ExecSpace>(0, x.size()),
+      CTRFE_LAMBDA(alpha, p, q, x, r)(std::size_t i, double& acc) {
+        x(i) += alpha * p(i);
+        r(i) += -alpha * q(i);
+        acc += r(i) * r(i);
+      },
+      s);
+  return std::sqrt(s);
+}
+
 /// y = a x + b y (2n reads, n writes).
 template <class ExecSpace = exec::DefaultExecutionSpace>
 void axpby(double a, const Vector& x, double b, const Vector& y) {
@@ -170,7 +186,8 @@ struct SolveResult {
 /// ||x - x_0||_A with kappa the condition number of M A; at most as many iterations as M A has
 /// distinct eigenvalues (exact arithmetic).
 ///
-/// Per iteration: 1 A apply, 1 M apply, 3 dot products, 3 vector updates; workspace 4 vectors.
+/// Per iteration: 1 A apply, 1 M apply, 3 dot products, 3 vector updates in 4 dispatches of its
+/// own ((p, A p); x, r and ||r|| in one pass; (r, z); p); workspace 4 vectors.
 template <class ExecSpace = exec::DefaultExecutionSpace>
 class Cg {
  public:
@@ -205,7 +222,7 @@ class Cg {
 /// the preconditioned Conjugate Gradient algorithm", Parallel Computing 40(7), 2014, Alg. 4):
 /// the same Krylov iterates as Cg in exact arithmetic, rearranged so that one iteration is three
 /// dispatches with one-dispatch A and M: M w, A m, and one fused pass that updates all eight
-/// vectors and reduces (r, u), (w, u) and (r, r) together — Cg needs 6 of its own plus A and M.
+/// vectors and reduces (r, u), (w, u) and (r, r) together — Cg needs 4 of its own plus A and M.
 /// It carries the auxiliary recurrences s = A p, q = M s, z = A q, u = M r and w = A u.
 ///
 /// Stability: in floating point those extra recurrences let the recursive residual drift further

@@ -100,13 +100,15 @@ TEST_F(PipelinedCgTest, OneIterationIsThreeDispatches) {
   // Set-up: ||b||, A x and b - A x, M r, A u, the three dots = 6.
   EXPECT_EQ(used, 6 + 3 * r.iterations);
 
-  // Cg on the same system, for comparison: A, M and 6 of its own per iteration.
+  // Cg on the same system, for comparison: A, M and 4 of its own per iteration ((p, A p); x, r
+  // and ||r|| fused; (r, z); p), the last iteration stopping after the fused update; set-up
+  // ||b||, A x, b - A x, ||r||, M r, (r, z), p = z.
   Vector x_cg("x_cg", op.size());
   const std::uint64_t cg_before = exec::dispatch_count();
   const auto rc = solvers::Cg<>(p).solve(op, m, b, x_cg);
   const std::uint64_t cg_used = exec::dispatch_count() - cg_before;
   ASSERT_TRUE(rc.converged);
-  EXPECT_GE(cg_used, 8 * rc.iterations);
+  EXPECT_EQ(cg_used, 7 + 6 * (rc.iterations - 1) + 3);
 }
 
 TEST_F(PipelinedCgTest, ReportsAnIndefiniteOperator) {
