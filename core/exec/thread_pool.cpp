@@ -24,7 +24,7 @@ constexpr int next_of(std::uint64_t t) { return int(t & 0xffff); }
 /// of cycles, so a few thousand cover the gaps between the dispatches of a Krylov iteration
 /// (microseconds) without holding a core for long when there is no work.
 constexpr int kSpins = 4000;
-/// Solo mode's back-off: from 2 ms, times four when a stall comes within kCleanRun parallel
+/// Solo mode's back-off: from 2 ms, doubled when a stall comes within kCleanRun parallel
 /// dispatches of the last, to at most 1 s.
 constexpr std::int64_t kFirstBackoff = 2'000'000, kMaxBackoff = 1'000'000'000;
 constexpr std::int64_t kStallFloor = 100'000;  // a wait below 100 us is not a stall
@@ -152,7 +152,7 @@ void ThreadPool::run(const ChunkJob& job) noexcept {
   const std::int64_t waited = end - own_end, worked = own_end - start;
   if (waited > kStallFloor && waited > worked) {
     // A worker was descheduled in the middle of its chunk: the caller alone for a while.
-    backoff_ = clean_run_ < kCleanRun && backoff_ > 0 ? std::min(4 * backoff_, kMaxBackoff)
+    backoff_ = clean_run_ < kCleanRun && backoff_ > 0 ? std::min(2 * backoff_, kMaxBackoff)
                                                       : kFirstBackoff;
     solo_until_ = end + backoff_;
     clean_run_ = 0;

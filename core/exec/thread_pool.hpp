@@ -14,15 +14,11 @@
 ///   not yet finished, never for a thread that has not woken up.
 /// - **Solo mode.** A worker descheduled in the middle of its chunk still makes the caller wait.
 ///   When the caller waited longer than it worked (and more than 100 us), the pool runs the next
-///   dispatches on the caller alone for a back-off period (2 ms, four times longer when it
-///   happens again within 256 parallel dispatches of the last time, to at most 1 s), so a busy
-///   neighbour costs a thread's share of the work, not a time slice per dispatch. The chunks
-///   stay the same, so the results do too. (A stall costs milliseconds, a parallel dispatch saves
-///   tens of microseconds: parallel pays only while stalls are rarer than about one in a
-///   hundred. And with a neighbour busy, solo is the better of the two even without stalls: two
-///   threads sharing two cores with a third run at 2/3 speed each, 4/3 of a core in all, which
-///   the kernels' parallel efficiency (1.4 on two cores) turns into less than one core's work.
-///   So the back-off grows fast: 1 s after five stalls.)
+///   dispatches on the caller alone for a back-off period (2 ms, doubled when it happens again
+///   within 256 parallel dispatches of the last time, to at most 1 s), so a busy neighbour costs
+///   a thread's share of the work, not a time slice per dispatch. The chunks stay the same, so
+///   the results do too. (A stall costs milliseconds, a parallel dispatch saves tens of
+///   microseconds: parallel pays only while stalls are rarer than about one in a hundred.)
 /// - Workers spin briefly for the next job, then sleep on a futex (Linux); the caller wakes
 ///   sleepers with one system call per dispatch when there are any.
 ///
