@@ -182,7 +182,8 @@ void BM_NarrowPhase(benchmark::State& state) {
 /// (search + forces + assembly_contact) / kernels.
 /// Args: mesh (as above), threads (the kernels' OpenMP threads; the contact code is serial).
 void BM_NewtonIterationContact(benchmark::State& state) {
-  exec::initialize(static_cast<int>(state.range(1)));
+  // The threads asked for, busy machine or not (solo mode would hide the scaling measured).
+  exec::initialize({.threads = static_cast<int>(state.range(1)), .yield_to_neighbours = false});
   Robot r = make_robot(static_cast<int>(state.range(0)));
   const kernels::mitc4::Material nitinol{48870.0, 0.3};
   kernels::ShellSystem so = contact::make_shell(r.outer, nitinol),
@@ -285,16 +286,17 @@ void BM_NewtonIterationContact(benchmark::State& state) {
 ///   (robot_c_meshes(quad4, 32, 60, facing_flats): the inner tube's nodes facing the bore's flats,
 ///   its rings off the bore's; 21,000-odd DOF) as a TubePairDynamics: lumped nitinol mass (rho
 ///   6.45e-9 t/mm^3), eq. (14) damping C_N = C_T = 1e-3 N s/mm, frictionless, eps_N 1e-5. First the
-///   assembly step (paper sec. 3: the nested tubes' static equilibrium, both bases clamped, no load;
-///   tolerance 1e-6 N, above the ~1e-7 N rounding floor of this mesh), then the inner tube's base
-///   ring turned about the axis at 36 deg/s in Bathe steps of 1/36 s (1 deg per step, the tube
+///   assembly step (paper sec. 3: the nested tubes' static equilibrium, both bases clamped, no
+///   load; tolerance 1e-6 N, above the ~1e-7 N rounding floor of this mesh), then the inner tube's
+///   base ring turned about the axis at 36 deg/s in Bathe steps of 1/36 s (1 deg per step, the tube
 ///   turn's rate), the direct solver. One benchmark iteration = one accepted time step, the run
 ///   going on from the previous iteration's state. Counters: newton (iterations per step, both
 ///   sub-steps), cuts, found (contact points), max_lambda [N], base_deg (input angle reached),
 ///   assembly_newton.
 /// Args: threads.
 void BM_ContactDynamicStep(benchmark::State& state) {
-  exec::initialize(static_cast<int>(state.range(0)));
+  // The threads asked for, busy machine or not (solo mode would hide the scaling measured).
+  exec::initialize({.threads = static_cast<int>(state.range(0)), .yield_to_neighbours = false});
   contact::RobotPairMeshes m = contact::robot_c_meshes(ElementType::quad4, 32, 60, true);
   const kernels::mitc4::Material nitinol{48870.0, 0.3};
   kernels::ShellSystem so = contact::make_shell(m.outer, nitinol),

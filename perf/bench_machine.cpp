@@ -141,7 +141,7 @@ using ChainKernel = double (*)(std::int64_t, double);
 /// Each of `threads` threads (one parallel_for index each, static schedule) runs its own chains.
 /// flops_per_step: flops of one step of all chains of one thread.
 void bm_peak(benchmark::State& state, int threads, ChainKernel kernel, double flops_per_step) {
-  exec::initialize(threads);
+  exec::initialize({.threads = threads, .yield_to_neighbours = false});  // as asked, always
   const auto nt = static_cast<std::size_t>(threads);
   std::vector<Slot> out(nt);
   for (auto _ : state) {
@@ -185,7 +185,7 @@ struct alignas(64) USlot {
 };
 
 void bm_core_clock(benchmark::State& state, int threads) {
-  exec::initialize(threads);
+  exec::initialize({.threads = threads, .yield_to_neighbours = false});  // as asked, always
   const auto nt = static_cast<std::size_t>(threads);
   std::vector<USlot> out(nt);
   for (auto _ : state) {
@@ -230,7 +230,7 @@ class StreamArrays {
   /// schedule) that the kernels use, so each page is first written by the thread that streams it.
   /// On one NUMA node this changes nothing; on several it decides where the pages live.
   explicit StreamArrays(int threads) : threads_(threads) {
-    exec::initialize(threads);
+    exec::initialize({.threads = threads, .yield_to_neighbours = false});  // as asked, always
     constexpr std::size_t stride = kStreamBytes + 1088;
     // 2 MiB alignment: the block starts on a huge-page boundary, so the layout does not depend on
     // where malloc happens to place it; glibc maps a block this large with mmap, so the pages are
@@ -286,7 +286,7 @@ void bm_stream(benchmark::State& state, int threads, StreamKernel kernel) {
     state.SkipWithError("cannot allocate the STREAM arrays");
     return;
   }
-  exec::initialize(threads);
+  exec::initialize({.threads = threads, .yield_to_neighbours = false});  // as asked, always
   double* a = arr.a();
   const double* b = arr.b();
   const double* c = arr.c();

@@ -111,7 +111,8 @@ double triad(int threads) { return threads == 1 ? 24.02e9 : 65.74e9; }
 
 /// Sets up the benchmark's mesh and threads from its arguments (mesh, threads).
 PeerTube kernel_setup(benchmark::State& state) {
-  exec::initialize(static_cast<int>(state.range(1)));
+  // The threads asked for, busy machine or not (solo mode would hide the scaling measured).
+  exec::initialize({.threads = static_cast<int>(state.range(1)), .yield_to_neighbours = false});
   const KernelMesh& m = kKernelMeshes[static_cast<std::size_t>(state.range(0))];
   PeerTube t = kernel_tube(m);
   state.SetLabel(std::string(m.label) + ", " + std::to_string(t.system->elements()) +
@@ -184,7 +185,8 @@ double phase_seconds(const std::string& path) {
 }
 
 void BM_NewtonStep(benchmark::State& state) {
-  exec::initialize(static_cast<int>(state.range(1)));
+  // The threads asked for, busy machine or not (solo mode would hide the scaling measured).
+  exec::initialize({.threads = static_cast<int>(state.range(1)), .yield_to_neighbours = false});
   using kernels::LinearSolverKind;
   const LinearSolverKind kinds[] = {LinearSolverKind::direct, LinearSolverKind::cg_block_jacobi,
                                     LinearSolverKind::cg_two_level, LinearSolverKind::cg_two_level};

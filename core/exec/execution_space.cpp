@@ -58,7 +58,7 @@ void initialize(const InitArguments& arguments) {
   g_backend = threads == 1 ? Backend::serial : Backend::openmp;
   if (g_backend == Backend::openmp) omp_set_num_threads(threads);
   detail::ThreadPool::instance().resize(threads);  // the kernels' threads
-  detail::ThreadPool::instance().reset_solo();
+  detail::ThreadPool::instance().reset_solo(arguments.yield_to_neighbours);
 }
 
 Backend default_backend() { return g_backend; }

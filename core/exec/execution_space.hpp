@@ -36,6 +36,11 @@ struct InitArguments {
   /// DeviceSpace Views allocated from now on are checked device memory (memory_space.hpp): the
   /// host faults on touching them outside a dispatch or deep_copy. Tests turn it on.
   bool checked_device = false;
+  /// Kernel dispatches run on the calling thread alone while another process of the machine
+  /// keeps the workers' cores busy, or a worker stalled them (thread_pool.hpp's solo mode):
+  /// what a busy machine wants. false keeps every dispatch on all threads (scaling
+  /// measurements, tests of how the work is split).
+  bool yield_to_neighbours = true;
 };
 
 /// Selects the backend, the thread count and whether device memory is checked. Throws

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 #include "core/exec/thread_pool.hpp"
 
+#include <fcntl.h>
 #include <linux/futex.h>
 #include <sys/syscall.h>
 #include <unistd.h>
@@ -8,6 +9,7 @@
 #include <algorithm>
 #include <chrono>
 #include <climits>
+#include <cstdio>
 
 namespace ctrfe::exec::detail {
 
@@ -24,11 +26,14 @@ constexpr int next_of(std::uint64_t t) { return int(t & 0xffff); }
 /// of cycles, so a few thousand cover the gaps between the dispatches of a Krylov iteration
 /// (microseconds) without holding a core for long when there is no work.
 constexpr int kSpins = 4000;
-/// Solo mode's back-off: from 2 ms, doubled when a stall comes within kCleanRun parallel
-/// dispatches of the last, to at most 1 s.
+/// Solo mode's back-off: from 2 ms, four-fold when a neighbour's stall (or look) comes within
+/// kCleanRun parallel dispatches of the last, to at most 1 s.
 constexpr std::int64_t kFirstBackoff = 2'000'000, kMaxBackoff = 1'000'000'000;
 constexpr std::int64_t kStallFloor = 100'000;  // a wait below 100 us is not a stall
-constexpr int kCleanRun = 256;
+// A wait this long is a scheduler's time slice (4 ms at HZ = 250; 1 - 10 ms in general) given to
+// another runnable thread: a neighbour. Shorter ones are a kernel thread's or the hypervisor's.
+constexpr std::int64_t kSliceStall = 1'500'000;
+constexpr int kCleanRun = 4096;
 
 thread_local int t_pool_index = 0;
 
@@ -47,6 +52,20 @@ void futex_wait(std::atomic<std::uint32_t>& word, std::uint32_t expected) {
 void futex_wake_all(std::atomic<std::uint32_t>& word) {
   syscall(SYS_futex, reinterpret_cast<std::uint32_t*>(&word), FUTEX_WAKE_PRIVATE, INT_MAX, nullptr,
           nullptr, 0);
+}
+
+/// Threads runnable on this machine now (the numerator of /proc/loadavg's fourth field, the
+/// reader included), or -1.
+int runnable_threads() noexcept {
+  const int fd = open("/proc/loadavg", O_RDONLY | O_CLOEXEC);
+  if (fd < 0) return -1;
+  char text[128];
+  const ssize_t got = read(fd, text, sizeof text - 1);
+  close(fd);
+  if (got <= 0) return -1;
+  text[got] = '\0';
+  int runnable = 0, total = 0;
+  return std::sscanf(text, "%*f %*f %*f %d/%d", &runnable, &total) == 2 ? runnable : -1;
 }
 
 std::int64_t now_ns() {
@@ -129,10 +148,19 @@ int ThreadPool::claim(std::uint32_t epoch) noexcept {
 
 void ThreadPool::run(const ChunkJob& job) noexcept {
   if (job.chunks <= 0) return;
-  const std::int64_t start = now_ns();
-  if (workers_.empty() || job.chunks == 1 || start < solo_until_) {
+  const auto solo = [&job] {
     for (int c = 0; c < job.chunks; ++c) job.run(job.context, c);
-    return;
+  };
+  const std::int64_t start = now_ns();
+  if (workers_.empty() || job.chunks == 1 || start < solo_until_) return solo();
+  // Before the first parallel dispatch after a solo period (and the first of all): is another
+  // process of this machine runnable? Then stay alone without paying a stall to learn it.
+  if (adaptive_ && probe_) {
+    probe_ = false;
+    if (others_runnable() > 0) {
+      go_solo(start);
+      return solo();
+    }
   }
   job_ = job;
   done_.store(0, std::memory_order_relaxed);
@@ -150,15 +178,43 @@ void ThreadPool::run(const ChunkJob& job) noexcept {
   }
   const std::int64_t end = now_ns();
   const std::int64_t waited = end - own_end, worked = own_end - start;
-  if (waited > kStallFloor && waited > worked) {
-    // A worker was descheduled in the middle of its chunk: the caller alone for a while.
-    backoff_ = clean_run_ < kCleanRun && backoff_ > 0 ? std::min(2 * backoff_, kMaxBackoff)
-                                                      : kFirstBackoff;
-    solo_until_ = end + backoff_;
-    clean_run_ = 0;
+  if (adaptive_ && waited > kStallFloor && waited > worked) {
+    // A worker was descheduled in the middle of its chunk: the caller alone for a while, how
+    // long by the cause (the file comment).
+    if (waited >= kSliceStall) {
+      go_solo(end);
+    } else {
+      solo_until_ = end + kFirstBackoff;
+      probe_ = true;
+    }
   } else if (mine < job.chunks) {
     ++clean_run_;
   }
+}
+
+void ThreadPool::go_solo(std::int64_t now) noexcept {
+  backoff_ =
+      clean_run_ < kCleanRun && backoff_ > 0 ? std::min(4 * backoff_, kMaxBackoff) : kFirstBackoff;
+  solo_until_ = now + backoff_;
+  clean_run_ = 0;
+  probe_ = true;  // look at the machine again before going parallel
+}
+
+int ThreadPool::others_runnable() const noexcept {
+  // The least of three looks 20 us apart: a neighbour that matters is runnable all along, a
+  // kernel thread or a worker on its way out of the futex only for a moment.
+  int least = INT_MAX;
+  for (int look = 0; look < 3 && least > 0; ++look) {
+    if (look > 0) {
+      const std::int64_t until = now_ns() + 20'000;
+      while (now_ns() < until) cpu_relax();
+    }
+    const int runnable = runnable_threads();
+    if (runnable < 0) return 0;  // no procfs: the stalls alone decide
+    const int awake_workers = threads() - 1 - sleepers_.load();
+    least = std::min(least, runnable - 1 - std::max(awake_workers, 0));
+  }
+  return least;
 }
 
 }  // namespace ctrfe::exec::detail

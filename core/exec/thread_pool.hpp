@@ -14,11 +14,24 @@
 ///   not yet finished, never for a thread that has not woken up.
 /// - **Solo mode.** A worker descheduled in the middle of its chunk still makes the caller wait.
 ///   When the caller waited longer than it worked (and more than 100 us), the pool runs the next
-///   dispatches on the caller alone for a back-off period (2 ms, doubled when it happens again
-///   within 256 parallel dispatches of the last time, to at most 1 s), so a busy neighbour costs
-///   a thread's share of the work, not a time slice per dispatch. The chunks stay the same, so
-///   the results do too. (A stall costs milliseconds, a parallel dispatch saves tens of
+///   dispatches on the caller alone for a back-off period, so a busy neighbour costs a
+///   thread's share of the work, not a time slice per dispatch. The chunks stay the same, so the
+///   results do too. (A stall costs milliseconds, a parallel dispatch saves tens of
 ///   microseconds: parallel pays only while stalls are rarer than about one in a hundred.)
+///   Two causes, told apart by the stall's length: another runnable thread of this machine
+///   took the worker's core for a scheduler time slice (1.5 ms or more; 4 ms at HZ = 250) —
+///   then the back-off starts at 2 ms and grows four-fold while such stalls recur within 4096
+///   parallel dispatches, to 1 s, because with a neighbour busy solo beats two threads even
+///   between stalls (three threads on two cores run at 2/3 speed each, 4/3 of a core in all,
+///   which the kernels' parallel efficiency, 1.4 on two cores, turns into less than one core's
+///   work); or a shorter pause (a kernel thread, the hypervisor) — then 2 ms alone and no
+///   growth, as the next one is no more likely.
+///   A neighbour is also looked for without a stall: before the first parallel dispatch after a
+///   solo period (and the first of all), /proc/loadavg's count of runnable threads beyond the
+///   caller and the awake workers, the least of three looks 20 us apart (a neighbour that
+///   matters is runnable all along, a kernel thread only for a moment), sends the pool solo
+///   again.
+///   initialize's yield_to_neighbours = false turns solo mode off.
 /// - Workers spin briefly for the next job, then sleep on a futex (Linux); the caller wakes
 ///   sleepers with one system call per dispatch when there are any.
 ///
@@ -47,11 +60,14 @@ class ThreadPool {
   /// threads - 1 workers (the caller is the first thread); 1 stops them all.
   void resize(int threads);
   int threads() const { return static_cast<int>(workers_.size()) + 1; }
-  /// Leaves solo mode and forgets past stalls (initialize does, so a test starts afresh).
-  void reset_solo() {
+  /// Leaves solo mode and forgets past stalls (initialize does, so a test starts afresh);
+  /// `adaptive` false: never solo.
+  void reset_solo(bool adaptive = true) {
+    adaptive_ = adaptive;
     solo_until_ = 0;
     backoff_ = 0;
     clean_run_ = 0;
+    probe_ = true;
   }
   /// Runs the job and returns when every chunk has run.
   void run(const ChunkJob& job) noexcept;
@@ -78,7 +94,14 @@ class ThreadPool {
   // Solo mode (see the file comment), in steady-clock nanoseconds.
   std::int64_t solo_until_ = 0;
   std::int64_t backoff_ = 0;
-  int clean_run_ = 0;  // parallel dispatches since the last stall
+  int clean_run_ = 0;     // parallel dispatches since the last stall
+  bool probe_ = true;     // look at the machine's load before the next parallel dispatch
+  bool adaptive_ = true;  // solo mode allowed
+  /// Runnable threads of this machine beyond the caller and the workers awake (procfs), 0 if
+  /// unreadable.
+  int others_runnable() const noexcept;
+  /// Solo from `now` for the (grown) back-off.
+  void go_solo(std::int64_t now) noexcept;
 };
 
 /// The pool thread running the calling code: 0 for the caller of a dispatch (and any thread

@@ -14,6 +14,7 @@
 #include <limits>
 #include <set>
 #include <stdexcept>
+#include <thread>
 #include <type_traits>
 
 #include "core/exec/execution_space.hpp"
@@ -343,7 +344,8 @@ TEST_F(ExecState, OpenMPWithTwoThreadsUsesMoreThanOneThread) {
 #ifdef CTRFE_KOKKOS
   GTEST_SKIP() << "kernels run on Kokkos' default space (Serial in Debian's build)";
 #endif
-  ctrfe::exec::initialize(2);
+  // Never solo (a busy machine, ctest -j2 say, would otherwise run both chunks on the caller).
+  ctrfe::exec::initialize({.threads = 2, .yield_to_neighbours = false});
   constexpr std::size_t n = 1000;  // even: chunks [0, 500) and [500, 1000)
   const std::vector<int> tid = threads_of_two_chunks<OpenMP>(n);
   const std::set<int> seen(tid.begin(), tid.end());
@@ -354,6 +356,34 @@ TEST_F(ExecState, OpenMPWithTwoThreadsUsesMoreThanOneThread) {
   // The default space after initialize(2) is the same dispatch.
   const std::vector<int> dtid = threads_of_two_chunks<DefaultExecutionSpace>(n);
   EXPECT_EQ(std::set<int>(dtid.begin(), dtid.end()), (std::set<int>{0, 1}));
+}
+
+TEST_F(ExecState, DispatchesRunOnTheCallerAloneWhileAnotherThreadKeepsACoreBusy) {
+  // A neighbour: a thread of this process spinning (runnable, as another process's would be).
+  // The pool's look at the machine's runnable threads before its first parallel dispatch sees
+  // it (the caller, the spinner and any awake worker: one more than the pool's own) and runs
+  // the dispatch on the caller; with yield_to_neighbours = false it stays on both threads.
+  // Linux procfs; elsewhere the look finds nothing and only stalls send the pool solo.
+  if (omp_get_num_procs() < 2) GTEST_SKIP() << "needs at least 2 processors";
+#if defined(CTRFE_KOKKOS) || !defined(__linux__)
+  GTEST_SKIP() << "the native pool on Linux";
+#endif
+  std::atomic<bool> stop{false};
+  std::thread spinner([&stop] {
+    while (!stop.load(std::memory_order_relaxed)) {
+    }
+  });
+  std::this_thread::sleep_for(std::chrono::milliseconds(20));  // running by now
+  ctrfe::exec::initialize(2);
+  // (Solo, the first chunk's wait for the second runs out after its second: the caller runs both.)
+  const std::vector<int> alone = threads_of_two_chunks<OpenMP>(1000);
+  const std::set<int> solo(alone.begin(), alone.end());
+  ctrfe::exec::initialize({.threads = 2, .yield_to_neighbours = false});
+  const std::vector<int> both = threads_of_two_chunks<OpenMP>(1000);
+  stop.store(true);
+  spinner.join();
+  EXPECT_EQ(solo, std::set<int>{0});
+  EXPECT_EQ(std::set<int>(both.begin(), both.end()), (std::set<int>{0, 1}));
 }
 
 TEST_F(ExecState, FourThreadSumJoinsChunksInThreadOrder) {
