@@ -22,9 +22,10 @@
 ///   took the worker's core for a scheduler time slice (1.5 ms or more; 4 ms at HZ = 250) —
 ///   then the back-off starts at 2 ms and grows four-fold while such stalls recur within 4096
 ///   parallel dispatches, to 1 s, because with a neighbour busy solo beats two threads even
-///   between stalls (three threads on two cores run at 2/3 speed each, 4/3 of a core in all,
-///   which the kernels' parallel efficiency, 1.4 on two cores, turns into less than one core's
-///   work); or a shorter pause (a kernel thread, the hypervisor) — then 2 ms alone and no
+///   between stalls (three threads on two cores run at 2/3 speed each: at the peer tube turn's
+///   two-core speed-up, 1.65, that is 1.1 x one core before the time slice each preemption of
+///   a worker mid-chunk costs the caller; measured, such mixed phases were slower than solo,
+///   perf/README.md); or a shorter pause (a kernel thread, the hypervisor) — then 2 ms alone and no
 ///   growth, as the next one is no more likely.
 ///   A neighbour is also looked for without a stall: before the first parallel dispatch after a
 ///   solo period (and the first of all), /proc/loadavg's count of runnable threads beyond the
