@@ -191,6 +191,90 @@ SolveResult Cg<S>::solve(const LinearOperator& a, const LinearOperator& m, const
 }
 
 // ---------------------------------------------------------------------------------------------
+// Single-reduction CG (Chronopoulos & Gear 1989)
+//   r_0 = b - A x_0, u_0 = M r_0, w_0 = A u_0
+//   i = 0, 1, ...: gamma_i = (r_i, u_i), delta_i = (w_i, u_i)
+//     beta_i = gamma_i / gamma_{i-1}, alpha_i = gamma_i / (delta_i - beta_i gamma_i / alpha_{i-1})
+//     (i = 0: beta = 0, alpha = gamma / delta)
+//     p = u + beta p, s = w + beta s, x += alpha p, r -= alpha s
+//     u = M r, w = A u
+
+template <class S>
+void SingleReductionCg<S>::reserve(std::size_t n) {
+  if (r_.size() == n && r_.is_allocated()) return;
+  r_ = Vector("srcg::r", n);
+  u_ = Vector("srcg::u", n);
+  w_ = Vector("srcg::w", n);
+  p_ = Vector("srcg::p", n);
+  s_ = Vector("srcg::s", n);
+  ++workspace_allocations_;
+}
+
+template <class S>
+SolveResult SingleReductionCg<S>::solve(const LinearOperator& a, const LinearOperator& m,
+                                        const Vector& b, const Vector& x) {
+  check_sizes(a, m, b, x, "SingleReductionCg::solve");
+  const double b_norm = blas::norm2<S>(b);
+  if (b_norm == 0.0) return zero_rhs<S>(x, parameters_);
+  reserve(b.size());
+  SolveResult result;
+  Monitor monitor(parameters_, result, b_norm);
+  const Vector r = r_, u = u_, w = w_, p = p_, sv = s_;
+  const std::size_t n = b.size();
+  const auto dots = [&] {  // (r, u), (w, u) in one pass
+    exec::Array<double, 2> d;
+    exec::parallel_reduce(
+        "srcg::dots", exec::RangePolicy<S>(0, n),
+        CTRFE_LAMBDA(r, u, w)(std::size_t i, exec::Array<double, 2> & acc) {
+          acc[0] += r(i) * u(i);
+          acc[1] += w(i) * u(i);
+        },
+        d);
+    return d;
+  };
+
+  blas::residual<S>(a, b, x, r);  // r = b - A x
+  if (monitor.record(0, blas::norm2<S>(r))) return result;
+  m.apply(r, u);  // u = M r
+  a.apply(u, w);  // w = A u
+  exec::Array<double, 2> d = dots();
+  double gamma_old = 0.0, alpha_old = 0.0;
+  for (std::size_t k = 1;; ++k) {
+    if (monitor.out_of_iterations(k - 1)) return monitor.max_iterations_reached();
+    const double gamma = d[0], delta = d[1];
+    if (std::string why = preconditioner_breakdown(gamma, k - 1); !why.empty())
+      return monitor.fail(std::move(why));
+    const bool first = k == 1;
+    const double beta = first ? 0.0 : gamma / gamma_old;
+    const double p_ap = first ? delta : delta - beta * gamma / alpha_old;  // (p, A p)
+    if (std::string why = operator_breakdown(p_ap, k); !why.empty())
+      return monitor.fail(std::move(why));
+    const double alpha = gamma / p_ap;
+    double rr = 0.0;
+    exec::parallel_reduce(
+        "srcg::update", exec::RangePolicy<S>(0, n),
+        CTRFE_LAMBDA(first, alpha, beta, x, r, u, w, p, sv)(std::size_t i, double& acc) {
+          // The previous directions are not read on the first step (they hold stale values).
+          const double pi = first ? u(i) : u(i) + beta * p(i);
+          const double si = first ? w(i) : w(i) + beta * sv(i);
+          p(i) = pi;
+          sv(i) = si;
+          x(i) += alpha * pi;
+          const double ri = r(i) - alpha * si;
+          r(i) = ri;
+          acc += ri * ri;
+        },
+        rr);
+    gamma_old = gamma;
+    alpha_old = alpha;
+    if (monitor.record(k, std::sqrt(rr))) return result;
+    m.apply(r, u);  // u = M r
+    a.apply(u, w);  // w = A u
+    d = dots();
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
 // Pipelined CG (Ghysels & Vanroose 2014, Alg. 4)
 //   r_0 = b - A x_0, u_0 = M r_0, w_0 = A u_0
 //   i = 0, 1, ...: gamma_i = (r_i, u_i), delta = (w_i, u_i), m_i = M w_i, n_i = A m_i
@@ -531,6 +615,9 @@ SolveResult Gmres<S>::solve(const LinearOperator& a, const LinearOperator& m, co
 
 template class Cg<exec::Serial>;
 template class Cg<exec::OpenMP>;
+template class SingleReductionCg<exec::Serial>;
+template class SingleReductionCg<exec::OpenMP>;
+template class SingleReductionCg<exec::DefaultExecutionSpace>;
 template class Cg<exec::DefaultExecutionSpace>;
 template class PipelinedCg<exec::Serial>;
 template class PipelinedCg<exec::OpenMP>;

@@ -218,6 +218,45 @@ class Cg {
   std::size_t workspace_allocations_ = 0;
 };
 
+/// Single-reduction preconditioned CG (Chronopoulos & Gear, "s-step iterative methods for
+/// symmetric linear systems", J. Comput. Appl. Math. 25(2), 1989; the preconditioned form of
+/// Carson, Rozloznik, Strakos, Tichy & Tuma, "The numerical stability analysis of pipelined
+/// conjugate gradient methods: historical context and methodology", SIAM J. Sci. Comput. 40(5),
+/// 2018, Alg. "CGCG"): Cg's iterates in exact arithmetic, with A p kept by the recurrence
+/// s = w + beta s (w = A u, u = M r) so that both inner products of a step, (r, u) and (w, u),
+/// are taken together after M and A. One iteration is four dispatches with one-dispatch A and M:
+/// the fused update (p, s, x, r and ||r||), M r, A u, and the two dots — 2 of its own against
+/// Cg's 4, one fewer auxiliary recurrence than PipelinedCg.
+///
+/// Stability: the residual gap b - A x - r grows with the errors of the one extra recurrence
+/// (s), which Carson et al. 2018 bound like Cg's with an extra amplification by the ratios
+/// ||r_j|| / ||r_i||; in their experiments its attainable accuracy is close to Cg's, where
+/// PipelinedCg's (three more recurrences) is orders of magnitude worse. The tests check the true
+/// residual of its answers.
+///
+/// Requires A and M SPD; reports (p, A p) <= 0 and (r, M r) <= 0 as Cg does. Workspace 5 vectors.
+template <class ExecSpace = exec::DefaultExecutionSpace>
+class SingleReductionCg {
+ public:
+  SingleReductionCg() = default;
+  explicit SingleReductionCg(const KrylovParameters& parameters) : parameters_(parameters) {}
+
+  /// Solves A x = b with preconditioner M. Parameters and return as Cg::solve.
+  SolveResult solve(const LinearOperator& a, const LinearOperator& m, const Vector& b,
+                    const Vector& x);
+
+  KrylovParameters& parameters() { return parameters_; }
+  const KrylovParameters& parameters() const { return parameters_; }
+  std::size_t workspace_allocations() const { return workspace_allocations_; }
+
+ private:
+  void reserve(std::size_t n);
+
+  KrylovParameters parameters_;
+  Vector r_, u_, w_, p_, s_;  // residual, u = M r, w = A u, direction p, s = A p
+  std::size_t workspace_allocations_ = 0;
+};
+
 /// Pipelined preconditioned CG (Ghysels & Vanroose, "Hiding global synchronization latency in
 /// the preconditioned Conjugate Gradient algorithm", Parallel Computing 40(7), 2014, Alg. 4):
 /// the same Krylov iterates as Cg in exact arithmetic, rearranged so that one iteration is three
@@ -341,6 +380,9 @@ class Gmres {
   std::size_t workspace_allocations_ = 0;
 };
 
+extern template class SingleReductionCg<exec::Serial>;
+extern template class SingleReductionCg<exec::OpenMP>;
+extern template class SingleReductionCg<exec::DefaultExecutionSpace>;
 extern template class Cg<exec::Serial>;
 extern template class Cg<exec::OpenMP>;
 extern template class Cg<exec::DefaultExecutionSpace>;

@@ -1,7 +1,8 @@
 // SPDX-License-Identifier: MIT
-// Pipelined CG (krylov.hpp): it converges where Cg does, to the same tolerance in the true
-// residual, and one iteration is exactly three dispatches (M w, A m and the fused update) when A
-// and M are one dispatch each — counted with exec::dispatch_count(), not timed.
+// Pipelined CG and single-reduction CG (krylov.hpp): they converge where Cg does, to the same
+// tolerance in the true residual, and one iteration is exactly three dispatches (pipelined: M w,
+// A m and the fused update) or four (single-reduction: the fused update, M r, A u and the dots)
+// when A and M are one dispatch each — counted with exec::dispatch_count(), not timed.
 #include <gtest/gtest.h>
 
 #include <Eigen/SparseCore>
@@ -109,6 +110,68 @@ TEST_F(PipelinedCgTest, OneIterationIsThreeDispatches) {
   const std::uint64_t cg_used = exec::dispatch_count() - cg_before;
   ASSERT_TRUE(rc.converged);
   EXPECT_EQ(cg_used, 7 + 6 * (rc.iterations - 1) + 3);
+}
+
+TEST_F(PipelinedCgTest, SingleReductionCgConvergesWhereCgDoesInTheTrueResidual) {
+  const CsrMatrix a = chain(600);
+  const solvers::CsrOperator<> op(a);
+  const solvers::BlockJacobi<> m(op.block_diagonal(3));
+  const Vector b = random_view(op.size(), 3);
+  for (const double tol : {1e-6, 1e-8, 1e-10, 1e-12}) {
+    SCOPED_TRACE(tol);
+    const solvers::KrylovParameters p{.relative_tolerance = tol, .max_iterations = 5000};
+    Vector x_cg("x_cg", op.size()), x_s("x_s", op.size());
+    const auto cg = solvers::Cg<>(p).solve(op, m, b, x_cg);
+    const auto sr = solvers::SingleReductionCg<>(p).solve(op, m, b, x_s);
+    ASSERT_TRUE(cg.converged) << cg.reason;
+    ASSERT_TRUE(sr.converged) << sr.reason;
+    const Eigen::VectorXd bh = to_eigen(b);
+    // Carson et al. 2018: its attainable accuracy is Cg's to within a small factor; the same
+    // factor 10 over the tolerance as for PipelinedCg above, down to 1e-12 here.
+    EXPECT_LE((bh - a * to_eigen(x_s)).norm(), 10.0 * tol * bh.norm());
+    // The same iterates as Cg in exact arithmetic: counts equal to within rounding.
+    EXPECT_LE(sr.iterations, cg.iterations + cg.iterations / 20 + 2);
+    EXPECT_GE(sr.iterations + sr.iterations / 20 + 2, cg.iterations);
+  }
+}
+
+TEST_F(PipelinedCgTest, SingleReductionCgIterationIsFourDispatchesTwoOfItsOwn) {
+  const CsrMatrix a = chain(600);
+  const solvers::CsrOperator<> op(a);                    // apply: one dispatch
+  const solvers::BlockJacobi<> m(op.block_diagonal(3));  // apply: one dispatch
+  const Vector b = random_view(op.size(), 5);
+  const solvers::KrylovParameters p{.relative_tolerance = 1e-8, .max_iterations = 5000};
+  Vector x("x", op.size());
+  const std::uint64_t before = exec::dispatch_count();
+  const auto r = solvers::SingleReductionCg<>(p).solve(op, m, b, x);
+  const std::uint64_t used = exec::dispatch_count() - before;
+  ASSERT_TRUE(r.converged) << r.reason;
+  ASSERT_GT(r.iterations, 50u);
+  // Set-up: ||b||, A x, b - A x, ||r||, M r, A u, the dots = 7; each iteration the fused update,
+  // then (unless converged) M r, A u and the dots.
+  EXPECT_EQ(used, 7 + 4 * (r.iterations - 1) + 1);
+}
+
+TEST_F(PipelinedCgTest, SingleReductionCgReportsAnIndefiniteOperatorAndPreconditioner) {
+  CsrMatrix a = chain(50);
+  a.coeffRef(10, 10) = -5.0;
+  const solvers::CsrOperator<> op(a);
+  const solvers::IdentityOperator<> identity(op.size());
+  Vector x("x", op.size());
+  const auto r = solvers::SingleReductionCg<>().solve(op, identity, random_view(op.size(), 9), x);
+  EXPECT_FALSE(r.converged);
+  EXPECT_NE(r.reason.find("not positive definite"), std::string::npos) << r.reason;
+  // M = -I: (r, M r) < 0 at once.
+  const CsrMatrix good = chain(50);
+  const solvers::CsrOperator<> spd(good);
+  CsrMatrix minus(50, 50);
+  minus.setIdentity();
+  minus *= -1.0;
+  const solvers::CsrOperator<> negative(minus);
+  Vector y("y", spd.size());
+  const auto q = solvers::SingleReductionCg<>().solve(spd, negative, random_view(spd.size(), 4), y);
+  EXPECT_FALSE(q.converged);
+  EXPECT_FALSE(q.reason.empty());
 }
 
 TEST_F(PipelinedCgTest, ReportsAnIndefiniteOperator) {
