@@ -255,7 +255,15 @@ int dispatch_threads() {
   return runs_on_openmp<Space>() ? threads_of<Space>() : 0;
 }
 inline int host_task_threads() {
+#ifdef CTRFE_KOKKOS
+  // A Kokkos built without a parallel backend (Debian's: Serial only) makes its atomics plain
+  // operations (Kokkos_Macros.hpp: KOKKOS_INTERNAL_NOT_PARALLEL, Kokkos_Atomic.hpp:
+  // KOKKOS_ENABLE_SERIAL_ATOMICS), View reference counts included: host tasks copying Views on
+  // two threads freed one twice. Host tasks run in the calling thread there.
+  return 0;
+#else
   return !omp_in_parallel() && default_backend() == Backend::openmp ? concurrency() : 0;
+#endif
 }
 
 }  // namespace detail
