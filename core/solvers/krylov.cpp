@@ -190,6 +190,24 @@ SolveResult Cg<S>::solve(const LinearOperator& a, const LinearOperator& m, const
   }
 }
 
+namespace {
+
+/// beta_i = gamma_i / gamma_{i-1} and (p_i, A p_i) = delta_i - beta_i gamma_i / alpha_{i-1} from
+/// gamma_i = (r_i, u_i) and delta_i = (A u_i, u_i), u = M r: the recurrence that lets the
+/// single-reduction and the pipelined CG take both inner products of a step at once (first
+/// step: beta = 0, (p, A p) = delta).
+struct StepCoefficients {
+  double beta, p_ap;
+};
+StepCoefficients step_coefficients(bool first, double gamma, double delta, double gamma_old,
+                                   double alpha_old) {
+  if (first) return {0.0, delta};
+  const double beta = gamma / gamma_old;
+  return {beta, delta - beta * gamma / alpha_old};
+}
+
+}  // namespace
+
 // ---------------------------------------------------------------------------------------------
 // Single-reduction CG (Chronopoulos & Gear 1989)
 //   r_0 = b - A x_0, u_0 = M r_0, w_0 = A u_0
@@ -245,8 +263,7 @@ SolveResult SingleReductionCg<S>::solve(const LinearOperator& a, const LinearOpe
     if (std::string why = preconditioner_breakdown(gamma, k - 1); !why.empty())
       return monitor.fail(std::move(why));
     const bool first = k == 1;
-    const double beta = first ? 0.0 : gamma / gamma_old;
-    const double p_ap = first ? delta : delta - beta * gamma / alpha_old;  // (p, A p)
+    const auto [beta, p_ap] = step_coefficients(first, gamma, delta, gamma_old, alpha_old);
     if (std::string why = operator_breakdown(p_ap, k); !why.empty())
       return monitor.fail(std::move(why));
     const double alpha = gamma / p_ap;
@@ -333,8 +350,7 @@ SolveResult PipelinedCg<S>::solve(const LinearOperator& a, const LinearOperator&
     m.apply(w, mv);   // m = M w
     a.apply(mv, nv);  // n = A m
     const bool first = k == 1;
-    const double beta = first ? 0.0 : gamma / gamma_old;
-    const double p_ap = first ? delta : delta - beta * gamma / alpha_old;  // (p, A p)
+    const auto [beta, p_ap] = step_coefficients(first, gamma, delta, gamma_old, alpha_old);
     if (std::string why = operator_breakdown(p_ap, k); !why.empty())
       return monitor.fail(std::move(why));
     const double alpha = gamma / p_ap;

@@ -8,6 +8,7 @@
 #include <Eigen/SparseCore>
 #include <cstddef>
 #include <cstdint>
+#include <initializer_list>
 #include <vector>
 
 #include "core/exec/execution_space.hpp"
@@ -60,29 +61,40 @@ class PipelinedCgTest : public exec::test::ExecStateTest {
   }
 };
 
-TEST_F(PipelinedCgTest, ConvergesWhereCgDoesInTheTrueResidual) {
+/// Solver (a CG variant) against Cg on the chain at each tolerance: both converge, the true
+/// residual of Solver's answer is within 10 x the tolerance (the recursive residual drifts from
+/// the true one, krylov.hpp: a factor 10 allows it at these iteration counts), and the counts
+/// agree to rounding (the same Krylov iterates in exact arithmetic; Ghysels & Vanroose report
+/// the same counts to within a few percent on their test matrices).
+template <class Solver>
+void converges_where_cg_does(std::initializer_list<double> tolerances) {
   const CsrMatrix a = chain(600);
   const solvers::CsrOperator<> op(a);
   const solvers::BlockJacobi<> m(op.block_diagonal(3));
   const Vector b = random_view(op.size(), 3);
-  for (const double tol : {1e-6, 1e-8, 1e-10}) {
+  for (const double tol : tolerances) {
     SCOPED_TRACE(tol);
     const solvers::KrylovParameters p{.relative_tolerance = tol, .max_iterations = 5000};
-    Vector x_cg("x_cg", op.size()), x_p("x_p", op.size());
+    Vector x_cg("x_cg", op.size()), x_v("x_v", op.size());
     const auto cg = solvers::Cg<>(p).solve(op, m, b, x_cg);
-    const auto pc = solvers::PipelinedCg<>(p).solve(op, m, b, x_p);
+    const auto v = Solver(p).solve(op, m, b, x_v);
     ASSERT_TRUE(cg.converged) << cg.reason;
-    ASSERT_TRUE(pc.converged) << pc.reason;
+    ASSERT_TRUE(v.converged) << v.reason;
     const Eigen::VectorXd bh = to_eigen(b);
-    // The recursive residual drifts from the true one (krylov.hpp): a factor 10 over the
-    // tolerance allows it at these iteration counts.
-    EXPECT_LE((bh - a * to_eigen(x_p)).norm(), 10.0 * tol * bh.norm());
+    EXPECT_LE((bh - a * to_eigen(x_v)).norm(), 10.0 * tol * bh.norm());
     EXPECT_LE((bh - a * to_eigen(x_cg)).norm(), 10.0 * tol * bh.norm());
-    // The same Krylov iterates in exact arithmetic: the counts differ by rounding only (Ghysels
-    // & Vanroose report the same counts to within a few percent on their test matrices).
-    EXPECT_LE(pc.iterations, cg.iterations + cg.iterations / 20 + 2);
-    EXPECT_GE(pc.iterations + pc.iterations / 20 + 2, cg.iterations);
+    EXPECT_LE(v.iterations, cg.iterations + cg.iterations / 20 + 2);
+    EXPECT_GE(v.iterations + v.iterations / 20 + 2, cg.iterations);
   }
+}
+
+TEST_F(PipelinedCgTest, ConvergesWhereCgDoesInTheTrueResidual) {
+  converges_where_cg_does<solvers::PipelinedCg<>>({1e-6, 1e-8, 1e-10});
+}
+
+TEST_F(PipelinedCgTest, SingleReductionCgConvergesWhereCgDoesInTheTrueResidual) {
+  // Carson et al. 2018: its attainable accuracy is Cg's to within a small factor: down to 1e-12.
+  converges_where_cg_does<solvers::SingleReductionCg<>>({1e-6, 1e-8, 1e-10, 1e-12});
 }
 
 TEST_F(PipelinedCgTest, OneIterationIsThreeDispatches) {
@@ -110,29 +122,6 @@ TEST_F(PipelinedCgTest, OneIterationIsThreeDispatches) {
   const std::uint64_t cg_used = exec::dispatch_count() - cg_before;
   ASSERT_TRUE(rc.converged);
   EXPECT_EQ(cg_used, 7 + 6 * (rc.iterations - 1) + 3);
-}
-
-TEST_F(PipelinedCgTest, SingleReductionCgConvergesWhereCgDoesInTheTrueResidual) {
-  const CsrMatrix a = chain(600);
-  const solvers::CsrOperator<> op(a);
-  const solvers::BlockJacobi<> m(op.block_diagonal(3));
-  const Vector b = random_view(op.size(), 3);
-  for (const double tol : {1e-6, 1e-8, 1e-10, 1e-12}) {
-    SCOPED_TRACE(tol);
-    const solvers::KrylovParameters p{.relative_tolerance = tol, .max_iterations = 5000};
-    Vector x_cg("x_cg", op.size()), x_s("x_s", op.size());
-    const auto cg = solvers::Cg<>(p).solve(op, m, b, x_cg);
-    const auto sr = solvers::SingleReductionCg<>(p).solve(op, m, b, x_s);
-    ASSERT_TRUE(cg.converged) << cg.reason;
-    ASSERT_TRUE(sr.converged) << sr.reason;
-    const Eigen::VectorXd bh = to_eigen(b);
-    // Carson et al. 2018: its attainable accuracy is Cg's to within a small factor; the same
-    // factor 10 over the tolerance as for PipelinedCg above, down to 1e-12 here.
-    EXPECT_LE((bh - a * to_eigen(x_s)).norm(), 10.0 * tol * bh.norm());
-    // The same iterates as Cg in exact arithmetic: counts equal to within rounding.
-    EXPECT_LE(sr.iterations, cg.iterations + cg.iterations / 20 + 2);
-    EXPECT_GE(sr.iterations + sr.iterations / 20 + 2, cg.iterations);
-  }
 }
 
 TEST_F(PipelinedCgTest, SingleReductionCgIterationIsFourDispatchesTwoOfItsOwn) {
