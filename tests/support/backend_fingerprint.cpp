@@ -134,6 +134,11 @@ void tube_fingerprint(const char* tag, mesh::ElementType type) {
     report_solve(t + ".pipelined_cg_two_level", cg.solve(k, two_level, f_ext, sol), sol);
   }
   {
+    Vector sol("fingerprint::x", n);
+    solvers::SingleReductionCg<> cg(tight);
+    report_solve(t + ".single_reduction_cg_two_level", cg.solve(k, two_level, f_ext, sol), sol);
+  }
+  {
     const solvers::Jacobi<> jacobi(solvers::diagonal_of_blocks(blocks));
     Vector sol("fingerprint::x", n);
     solvers::Minres<> minres({.relative_tolerance = 1e-6, .max_iterations = 20000});
