@@ -3,6 +3,7 @@
 
 #include <fcntl.h>
 #include <linux/futex.h>
+#include <sched.h>
 #include <sys/syscall.h>
 #include <unistd.h>
 
@@ -89,6 +90,10 @@ ThreadPool::~ThreadPool() { resize(1); }
 
 void ThreadPool::resize(int threads) {
   threads = std::max(threads, 1);
+  cpu_set_t allowed;
+  usable_cpus_ = sched_getaffinity(0, sizeof allowed, &allowed) == 0
+                     ? CPU_COUNT(&allowed)
+                     : int(std::max(1u, std::thread::hardware_concurrency()));
   if (threads == this->threads()) return;
   if (!workers_.empty()) {
     stop_.store(true, std::memory_order_release);
@@ -157,7 +162,9 @@ void ThreadPool::run(const ChunkJob& job) noexcept {
   // process of this machine runnable? Then stay alone without paying a stall to learn it.
   if (adaptive_ && probe_) {
     probe_ = false;
-    if (others_runnable() > 0) {
+    // A neighbour takes a core the pool's threads would use only when, with them, more threads
+    // are runnable than this process may run on (on a large machine others may well fit).
+    if (others_runnable() > usable_cpus_ - threads()) {
       go_solo(start);
       return solo();
     }

@@ -31,7 +31,7 @@
 ///   solo period (and the first of all), /proc/loadavg's count of runnable threads beyond the
 ///   caller and the awake workers, the least of three looks 20 us apart (a neighbour that
 ///   matters is runnable all along, a kernel thread only for a moment), sends the pool solo
-///   again.
+///   again when those and the pool's threads are more than the CPUs the process may use.
 ///   initialize's yield_to_neighbours = false turns solo mode off.
 /// - Workers spin briefly for the next job, then sleep on a futex (Linux); the caller wakes
 ///   sleepers with one system call per dispatch when there are any.
@@ -96,6 +96,7 @@ class ThreadPool {
   std::int64_t solo_until_ = 0;
   std::int64_t backoff_ = 0;
   int clean_run_ = 0;     // parallel dispatches since the last stall
+  int usable_cpus_ = 1;   // CPUs this process may run on (its affinity mask), set by resize
   bool probe_ = true;     // look at the machine's load before the next parallel dispatch
   bool adaptive_ = true;  // solo mode allowed
   /// Runnable threads of this machine beyond the caller and the workers awake (procfs), 0 if

@@ -3,6 +3,7 @@
 // tests do), the determinism and nesting claims of parallel.hpp, and initialize().
 #include <gtest/gtest.h>
 #include <omp.h>
+#include <sched.h>
 
 #include <algorithm>
 #include <atomic>
@@ -361,13 +362,26 @@ TEST_F(ExecState, OpenMPWithTwoThreadsUsesMoreThanOneThread) {
 TEST_F(ExecState, DispatchesRunOnTheCallerAloneWhileAnotherThreadKeepsACoreBusy) {
   // A neighbour: a thread of this process spinning (runnable, as another process's would be).
   // The pool's look at the machine's runnable threads before its first parallel dispatch sees
-  // it (the caller, the spinner and any awake worker: one more than the pool's own) and runs
-  // the dispatch on the caller; with yield_to_neighbours = false it stays on both threads.
-  // Linux procfs; elsewhere the look finds nothing and only stalls send the pool solo.
+  // it (the caller, the spinner and any awake worker: one more than the pool's own, on as many
+  // CPUs as the pool has threads) and runs the dispatch on the caller; with yield_to_neighbours =
+  // false it stays on both threads. Linux procfs; elsewhere the look finds nothing and only stalls
+  // send the pool solo.
   if (omp_get_num_procs() < 2) GTEST_SKIP() << "needs at least 2 processors";
 #if defined(CTRFE_KOKKOS) || !defined(__linux__)
   GTEST_SKIP() << "the native pool on Linux";
 #endif
+  // On two CPUs of this process's own (so that one spinner oversubscribes them, however large
+  // the machine); put back at the end.
+  cpu_set_t before, two;
+  ASSERT_EQ(sched_getaffinity(0, sizeof before, &before), 0);
+  CPU_ZERO(&two);
+  for (int cpu = 0, taken = 0; cpu < CPU_SETSIZE && taken < 2; ++cpu)
+    if (CPU_ISSET(cpu, &before)) {
+      CPU_SET(cpu, &two);
+      ++taken;
+    }
+  if (CPU_COUNT(&two) < 2) GTEST_SKIP() << "needs 2 CPUs in the affinity mask";
+  ASSERT_EQ(sched_setaffinity(0, sizeof two, &two), 0);
   std::atomic<bool> stop{false};
   std::thread spinner([&stop] {
     while (!stop.load(std::memory_order_relaxed)) {
@@ -382,6 +396,7 @@ TEST_F(ExecState, DispatchesRunOnTheCallerAloneWhileAnotherThreadKeepsACoreBusy)
   const std::vector<int> both = threads_of_two_chunks<OpenMP>(1000);
   stop.store(true);
   spinner.join();
+  sched_setaffinity(0, sizeof before, &before);
   EXPECT_EQ(solo, std::set<int>{0});
   EXPECT_EQ(std::set<int>(both.begin(), both.end()), (std::set<int>{0, 1}));
 }
