@@ -611,6 +611,15 @@ void TwoLevel<S>::coarse_solve(const Vector& fine, const CsrView& transposed,
 }
 
 template <class S>
+void TwoLevel<S>::coarse_solve_from_slots(const BlockColumns& blocks, const Vector& slots,
+                                          const Vector::HostMirror& slots_host,
+                                          const Vector::HostMirror& y_host) const {
+  exec::deep_copy(slots_host, slots);  // none while device memory is host memory
+  sum_slots(blocks, slots_host.data(), rc_host_.data());
+  solve_restricted(y_host);
+}
+
+template <class S>
 void TwoLevel<S>::solve_restricted(const Vector::HostMirror& y_host) const {
   const auto nc = static_cast<Eigen::Index>(coarse_size());
   Eigen::Map<Eigen::VectorXd>(y_host.data(), nc) =
@@ -628,7 +637,7 @@ void TwoLevel<S>::apply(const Vector& r, const Vector& z) const {
   const exec::View<int*> p_ptr = p_dev_.row_ptr, p_col = p_dev_.col;
   const exec::View<double*> p_val = p_dev_.val;
   const Vector y = y_;
-  const bool by_blocks = p_blocks_.rows == n;  // P cut into the smoother's blocks
+  const bool by_blocks = block_smoother_ != nullptr;  // P cut into the smoother's blocks
   const auto prolong = [&] {
     if (by_blocks) {
       add_product_by_blocks<S>(p_blocks_, y, z);
@@ -642,9 +651,7 @@ void TwoLevel<S>::apply(const Vector& r, const Vector& z) const {
   };
   if (by_blocks) {  // y = A_c^{-1} P^T r, P^T r by blocks and slots
     restrict_by_blocks<S>(p_blocks_, r, p_slots_);
-    exec::deep_copy(p_slots_host_, p_slots_);
-    sum_slots(p_blocks_, p_slots_host_.data(), rc_host_.data());
-    solve_restricted(y_host_);
+    coarse_solve_from_slots(p_blocks_, p_slots_, p_slots_host_, y_host_);
   } else {
     coarse_solve(r, pt_dev_, y_host_);
   }
@@ -659,9 +666,7 @@ void TwoLevel<S>::apply(const Vector& r, const Vector& z) const {
     // z = S (r - A P y) and the slots of (A P)^T z in one pass; the slots summed on the host
     // (a few per coarse DOF), where the coarse solve y2 = A_c^{-1} (A P)^T z runs.
     deflating_smoother_->apply_deflated(r, ap_blocks_, y, z, slots_);
-    exec::deep_copy(slots_host_, slots_);
-    sum_slots(ap_blocks_, slots_host_.data(), rc_host_.data());
-    solve_restricted(y2_host_);
+    coarse_solve_from_slots(ap_blocks_, slots_, slots_host_, y2_host_);
   } else {
     const exec::View<int*> a_ptr = ap_dev_.row_ptr, a_col = ap_dev_.col;
     const exec::View<double*> a_val = ap_dev_.val;

@@ -215,6 +215,11 @@ class TwoLevel final : public LinearOperator {
   /// y_host = A_c^{-1} T fine: T fine restricted on the device, the coarse solve on the host.
   void coarse_solve(const Vector& fine, const CsrView& transposed,
                     const Vector::HostMirror& y_host) const;
+  /// y_host = A_c^{-1} (the restricted vector as blocks' slots): the slots brought to the host
+  /// and summed by column into rc_host_, then the coarse solve.
+  void coarse_solve_from_slots(const BlockColumns& blocks, const Vector& slots,
+                               const Vector::HostMirror& slots_host,
+                               const Vector::HostMirror& y_host) const;
   /// y_host = A_c^{-1} rc_host_ (the restricted vector already on the host).
   void solve_restricted(const Vector::HostMirror& y_host) const;
 
