@@ -62,10 +62,9 @@ BlockColumns block_columns(const CsrMatrix& a, const std::vector<std::size_t>& r
   b.val_off = exec::device_copy(label, val_off);
   b.source = exec::device_copy(label, source);
   b.val = exec::View<double*>(label, source.size());
-  std::vector<double> values(source.size(), 0.0);
-  for (std::size_t v = 0; v < source.size(); ++v)
-    if (source[v] >= 0) values[v] = a.valuePtr()[source[v]];
-  exec::copy_from_host(b.val, values.data(), values.size());
+  const exec::View<double*> csr_values(label, b.csr_nonzeros);
+  exec::copy_from_host(csr_values, a.valuePtr(), b.csr_nonzeros);
+  refill_values<>(b, csr_values);  // the values by the same gather as every later refill
   return b;
 }
 
