@@ -4,7 +4,8 @@
 # issue 12 asks: medians of REPS interleaved repetitions (base, new, base, new, ...) of
 #   - 1 thread, machine quiet;
 #   - 2 threads, machine quiet;
-#   - 2 threads while a spinning process of this script's own holds one core (a busy neighbour).
+#   - 2 threads while a spinning process of this script's own holds one core (a busy neighbour);
+#   - the new build on 1 thread beside that spinner (what the busy machine alone costs).
 # The wall time is tube_turn's own (its JSON line), not the process's start-up.
 #
 #   perf/compare_tube_turn.sh BASE_TUBE_TURN NEW_TUBE_TURN [DEGREES] [REPS]
@@ -26,23 +27,27 @@ wall() {  # exe threads -> wall seconds of the turn
 median() { sort -g | awk '{v[NR] = $1} END {print (NR % 2) ? v[(NR + 1) / 2] : (v[NR / 2] + v[NR / 2 + 1]) / 2}'; }
 
 declare -A times
-run_case() {  # name threads
-  for ((r = 0; r < reps; ++r)); do
-    times[$1/base]+="$(wall "$base" "$2") "
-    times[$1/new]+="$(wall "$new" "$2") "
-  done
+spin_pid=
+spinner_on() { bash -c 'while :; do :; done' & spin_pid=$!; }
+spinner_off() {
+  if [[ -n $spin_pid ]]; then kill "$spin_pid" 2>/dev/null || true; wait "$spin_pid" 2>/dev/null || true; fi
+  spin_pid=
 }
-
-run_case quiet1 1
-run_case quiet2 2
-spinner() { while :; do :; done; }
-spinner &
-spin_pid=$!
-trap 'kill $spin_pid 2>/dev/null || true' EXIT
-run_case busy2 2
-kill $spin_pid
-wait $spin_pid 2>/dev/null || true
-trap - EXIT
+trap spinner_off EXIT
+# All cases rep by rep, so that the machine's drift over minutes (a VM's speed wanders by a few
+# per cent) falls on every case alike: the target compares busy2 with quiet1, not only new with
+# base. busy1 (the new build on 1 thread beside the spinner) is the floor a busy machine sets.
+for ((r = 0; r < reps; ++r)); do
+  times[quiet1/base]+="$(wall "$base" 1) "
+  times[quiet1/new]+="$(wall "$new" 1) "
+  times[quiet2/base]+="$(wall "$base" 2) "
+  times[quiet2/new]+="$(wall "$new" 2) "
+  spinner_on
+  times[busy2/base]+="$(wall "$base" 2) "
+  times[busy2/new]+="$(wall "$new" 2) "
+  times[busy1/new]+="$(wall "$new" 1) "
+  spinner_off
+done
 
 printf '%-32s %10s %10s %8s\n' "case ($degrees deg, $reps reps)" "base s" "new s" "new/base"
 for c in quiet1 quiet2 busy2; do
@@ -51,6 +56,17 @@ for c in quiet1 quiet2 busy2; do
   printf '%-32s %10.3f %10.3f %8.3f\n' "$c" "$b" "$n" "$(awk -v n="$n" -v b="$b" 'BEGIN {print n / b}')"
 done
 q1=$(tr ' ' '\n' <<< "${times[quiet1/new]}" | grep . | median)
+b1=$(tr ' ' '\n' <<< "${times[busy1/new]}" | grep . | median)
 b2=$(tr ' ' '\n' <<< "${times[busy2/new]}" | grep . | median)
 printf 'new: 2 threads beside a spinner / 1 thread quiet = %.3f (target <= 1)\n' \
   "$(awk -v a="$b2" -v b="$q1" 'BEGIN {print a / b}')"
+printf 'new: 1 thread beside a spinner / 1 thread quiet = %.3f (the busy machine itself)\n' \
+  "$(awk -v a="$b1" -v b="$q1" 'BEGIN {print a / b}')"
+# The same ratio rep by rep (each pair a minute apart at most), then its median: the drift cancels.
+paired() {  # case_a case_b -> median over reps of a / b
+  paste <(tr ' ' '\n' <<< "${times[$1]}" | grep .) <(tr ' ' '\n' <<< "${times[$2]}" | grep .) |
+    awk '{print $1 / $2}' | median
+}
+printf 'new, paired by rep: busy2 / quiet1 = %.3f, busy1 / quiet1 = %.3f\n' \
+  "$(paired busy2/new quiet1/new)" "$(paired busy1/new quiet1/new)"
+for c in "${!times[@]}"; do printf '  %-12s %s\n' "$c" "${times[$c]}"; done | sort >&2
