@@ -53,6 +53,7 @@ add_library(ctrfe_core
   kinematic/two_tube_scalar.cpp
   kinematic/backbone.cpp
   kinematic/kinematic_solver.cpp
+  solvers/newton.cpp solvers/increment_control.cpp
   dynamics/time_integrator.cpp dynamics/reference_systems.cpp
 )
 target_include_directories(ctrfe_core PUBLIC ${PROJECT_SOURCE_DIR})

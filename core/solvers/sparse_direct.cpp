@@ -265,4 +265,24 @@ void SparseDirect::solve(const exec::View<double**, exec::LayoutLeft>& b,
   }
 }
 
+bool solve_cholmod_or_lu(const SparseDirect::Matrix& a, const Vector& b, const Vector& x,
+                         std::string& why) {
+  why.clear();
+  for (auto method : {SparseDirectMethod::cholmod, SparseDirectMethod::lu}) {
+    try {
+      const SparseDirect direct(a, method);
+      direct.solve(b, x);
+      bool finite = true;
+      for (std::size_t i = 0; i < x.size(); ++i) finite = finite && std::isfinite(x(i));
+      if (finite) return true;
+      why += std::string(why.empty() ? "" : "; ") + "non-finite solution from " + to_string(method);
+    } catch (const FactorizationError& e) {
+      why += std::string(why.empty() ? "" : "; ") + e.what();
+    } catch (const std::invalid_argument& e) {  // not symmetric: LU next
+      why += std::string(why.empty() ? "" : "; ") + e.what();
+    }
+  }
+  return false;
+}
+
 }  // namespace ctrfe::solvers

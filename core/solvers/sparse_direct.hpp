@@ -111,4 +111,11 @@ class SparseDirect final : public LinearOperator {
   std::unique_ptr<Impl> impl_;
 };
 
+/// x = A^{-1} b by CHOLMOD, or by LU where CHOLMOD fails (A not positive definite past a limit
+/// point, or not symmetric): the direct linear solve of the Newton solvers, which must go on
+/// where the tangent is indefinite. False, with each method's failure in `why`, when both fail or
+/// the solution is not finite.
+bool solve_cholmod_or_lu(const SparseDirect::Matrix& a, const Vector& b, const Vector& x,
+                         std::string& why);
+
 }  // namespace ctrfe::solvers

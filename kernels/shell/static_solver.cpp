@@ -6,6 +6,8 @@
 #include <sstream>
 
 #include "core/exec/profiling.hpp"
+#include "core/solvers/increment_control.hpp"
+#include "core/solvers/newton.hpp"
 #include "core/solvers/preconditioners.hpp"
 #include "core/solvers/sparse_direct.hpp"
 
@@ -15,25 +17,12 @@ namespace {
 
 using Vector = ShellSystem::Vector;
 
-/// du = -K^{-1} r by the sparse direct solver: CHOLMOD, or LU when K is not positive definite (as
-/// past a limit point).
-bool direct_solve(const ShellSystem& system, const Vector& r, const Vector& du) {
+/// du = -K^{-1} r by the sparse direct solver (CHOLMOD, LU past a limit point).
+bool direct_solve(const ShellSystem& system, const Vector& r, const Vector& du, std::string& why) {
   exec::profiling::ScopedRegion region("linear_solve");
-  const Eigen::SparseMatrix<double> K = system.assemble();
   Vector rhs("static::minus_r", r.size());
   for (std::size_t i = 0; i < r.size(); ++i) rhs(i) = -r(i);
-  for (auto method : {solvers::SparseDirectMethod::cholmod, solvers::SparseDirectMethod::lu}) {
-    try {
-      solvers::SparseDirect direct(K, method);
-      direct.solve(rhs, du);
-      bool finite = true;
-      for (std::size_t i = 0; i < du.size(); ++i) finite = finite && std::isfinite(du(i));
-      if (finite) return true;
-    } catch (const solvers::FactorizationError&) {
-      // not positive definite: try LU
-    }
-  }
-  return false;
+  return solvers::solve_cholmod_or_lu(system.assemble(), rhs, du, why);
 }
 
 /// du = -K^{-1} r by preconditioned Krylov on the matrix-free tangent; records the iterations.
@@ -83,6 +72,68 @@ bool krylov_solve(const ShellSystem& system, const StaticOptions& o, const Vecto
   return res.converged;
 }
 
+/// One load level's Newton problem: f_int(u) - lambda f_ext = 0 with the residual scaled by
+/// ||f_ext(1)||, and the optional backtracking on ||r||.
+class LoadLevel final : public solvers::NewtonProblem {
+ public:
+  LoadLevel(ShellSystem& system, const StaticOptions& o, StaticReport& rep, double scale)
+      : system_(system),
+        o_(o),
+        rep_(rep),
+        scale_(scale),
+        f_ext_("static::f_ext", system.dofs()),
+        r_("static::r", system.dofs()),
+        du_("static::du", system.dofs()),
+        trial_("static::trial", system.dofs()) {}
+  const Vector& f_ext() const { return f_ext_; }
+
+  bool evaluate(solvers::NewtonMeasure& m) override {
+    system_.evaluate(true);
+    system_.residual(f_ext_, r_);
+    m.norm = solvers::blas::norm2<>(r_);
+    m.scale = scale_;
+    return true;
+  }
+  bool converged(const solvers::NewtonMeasure& m) override { return m.relative() <= o_.tolerance; }
+  bool solve(std::string& why) override {
+    if (o_.linear_solver == LinearSolverKind::direct) return direct_solve(system_, r_, du_, why);
+    const bool ok = krylov_solve(system_, o_, r_, du_, rep_, rod_);
+    if (!ok) why = "Krylov solve did not converge";
+    return ok;
+  }
+  int search_halvings(const solvers::NewtonMeasure& /*m*/) override {
+    return o_.line_search ? 4 : 0;
+  }
+  void place(double step) override {
+    if (placed_) {
+      system_.restore(before_);
+    } else if (o_.line_search) {
+      before_ = system_.save();
+    }
+    placed_ = true;
+    for (std::size_t i = 0; i < du_.size(); ++i) trial_(i) = step * du_(i);
+    system_.update(trial_);
+  }
+  bool acceptable(double /*step*/, const solvers::NewtonMeasure& m) override {
+    system_.evaluate(false);
+    system_.residual(f_ext_, r_);
+    return solvers::blas::norm2<>(r_) / scale_ < m.relative();
+  }
+  void commit(double /*step*/) override { placed_ = false; }
+
+ private:
+  ShellSystem& system_;
+  const StaticOptions& o_;
+  StaticReport& rep_;
+  double scale_;
+  Vector f_ext_, r_, du_, trial_;
+  ShellSystem::State before_;
+  bool placed_ = false;
+  // Kept between Newton iterations and load levels: its patterns and the coarse symbolic
+  // factorisation do not change, only the values are refilled.
+  std::unique_ptr<RodTwoLevelPreconditioner> rod_;
+};
+
 }  // namespace
 
 StaticReport solve_static(ShellSystem& system,
@@ -90,72 +141,46 @@ StaticReport solve_static(ShellSystem& system,
                           const std::function<void(double)>& prescribe,
                           const StaticOptions& options) {
   StaticReport rep;
-  const std::size_t n = system.dofs();
-  Vector f_ext("static::f_ext", n), r("static::r", n), du("static::du", n),
-      trial("static::trial", n);
-  load(1.0, f_ext);
-  const double scale =
-      std::max(solvers::blas::norm2<>(f_ext), 1.0);  // absolute when there is no applied load
-  double lambda = 0.0, dlambda = 1.0 / options.load_steps;
-  std::unique_ptr<RodTwoLevelPreconditioner> rod;
-  while (lambda < 1.0 - 1e-14) {
-    const double target = std::min(1.0, lambda + dlambda);
+  Vector f_one("static::f_ext", system.dofs());
+  load(1.0, f_one);
+  // Absolute when there is no applied load.
+  LoadLevel level(system, options, rep, std::max(solvers::blas::norm2<>(f_one), 1.0));
+  const solvers::NewtonSettings newton{.max_iterations = options.max_iterations};
+  // A load step that converges in at most 4 iterations doubles the next one.
+  solvers::IncrementControl control(
+      1.0 / options.load_steps,
+      solvers::StepControl{.max_cuts = options.max_cuts, .easy_iterations = 4, .grow_after = 1});
+  solvers::NewtonOutcome outcome;
+  double lambda = 0.0;
+  while (lambda < 1.0) {
+    bool last = false;
+    const double dlambda = control.next(lambda, 1.0, last);
+    const double target = last ? 1.0 : lambda + dlambda;
     const ShellSystem::State saved = system.save();
     if (prescribe) prescribe(target);
-    load(target, f_ext);
-    bool ok = false;
-    std::vector<double> history;
-    int it = 0;
-    for (; it <= options.max_iterations; ++it) {
-      system.evaluate(true);
-      system.residual(f_ext, r);
-      const double res = solvers::blas::norm2<>(r) / scale;
-      history.push_back(res);
-      if (!std::isfinite(res)) break;
-      if (res <= options.tolerance) {
-        ok = true;
-        break;
-      }
-      if (it == options.max_iterations) break;
-      const bool solved = options.linear_solver == LinearSolverKind::direct
-                              ? direct_solve(system, r, du)
-                              : krylov_solve(system, options, r, du, rep, rod);
-      if (!solved) break;
-      // Backtracking on ||r||: halve the step while the residual grows, at most 4 times; the last
-      // trial is kept (Newton then goes on from there).
-      const ShellSystem::State before = system.save();
-      double step = 1.0;
-      for (int ls = 0;; ++ls) {
-        for (std::size_t i = 0; i < n; ++i) trial(i) = step * du(i);
-        system.update(trial);
-        if (!options.line_search || ls == 4) break;
-        system.evaluate(false);
-        system.residual(f_ext, r);
-        if (solvers::blas::norm2<>(r) / scale < res) break;
-        system.restore(before);
-        step *= 0.5;
-      }
-    }
-    rep.iterations += it;
-    rep.last_residuals = history;
-    if (ok) {
+    load(target, level.f_ext());
+    solvers::newton_iterate(level, newton, outcome);
+    rep.iterations += outcome.iterations;
+    rep.last_residuals = outcome.residuals;
+    if (outcome.converged) {
       lambda = target;
       ++rep.load_steps;
-      rep.iterations_per_step.push_back(it);
-      if (it <= 4) dlambda = std::min(2.0 * dlambda, 1.0 / options.load_steps);  // grow back
+      rep.iterations_per_step.push_back(outcome.iterations);
+      control.accepted(outcome.iterations);
       continue;
     }
     system.restore(saved);
-    if (++rep.cuts > options.max_cuts) {
+    ++rep.cuts;
+    if (!control.cut(dlambda)) {
       std::ostringstream m;
-      m << "Newton failed at load factor " << target << " after " << options.max_cuts
-        << " step cuts (last increment " << dlambda << "); residual history:";
-      for (double h : history) m << " " << h;
+      m << "Newton failed (" << outcome.why << ") at load factor " << target << " after "
+        << options.max_cuts << " step cuts in a row (last increment " << dlambda
+        << "); residual history:";
+      for (double h : outcome.residuals) m << " " << h;
       rep.message = m.str();
       rep.load_factor = lambda;
       return rep;
     }
-    dlambda *= 0.5;
   }
   rep.converged = true;
   rep.load_factor = 1.0;

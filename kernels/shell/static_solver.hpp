@@ -32,7 +32,7 @@ struct StaticOptions {
   int load_steps = 10;      ///< initial number of equal load increments
   double tolerance = 1e-8;  ///< on ||r|| / ||f_ext(1)|| (or absolute when f_ext = 0)
   int max_iterations = 25;  ///< Newton iterations per load step
-  int max_cuts = 8;         ///< halvings of a failed load step before giving up
+  int max_cuts = 8;         ///< halvings of a failed load step in a row before giving up
   /// Backtracking on ||r|| (off by default: for thin shells a good Newton step first raises the
   /// residual through membrane forces, and a residual-norm search would reject it).
   bool line_search = false;
