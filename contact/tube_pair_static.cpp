@@ -8,8 +8,10 @@
 #include <sstream>
 
 #include "core/exec/execution_space.hpp"
+#include "core/solvers/increment_control.hpp"
 #include "core/solvers/krylov.hpp"
 #include "core/solvers/linear_operator.hpp"
+#include "core/solvers/newton.hpp"
 #include "core/solvers/preconditioners.hpp"
 #include "core/solvers/sparse_direct.hpp"
 
@@ -21,23 +23,6 @@ using Vector = TubePairSystem::Vector;
 
 /// The Euclidean norm, summed serially in index order (the Newton tests' values reproducible).
 double norm2(const Vector& v) { return solvers::blas::norm2<exec::Serial>(v); }
-
-/// K du = b by CHOLMOD, LU where K is not positive definite. False if both fail or du is not
-/// finite.
-bool direct_solve(const Eigen::SparseMatrix<double>& K, const Vector& b, const Vector& du) {
-  for (auto method : {solvers::SparseDirectMethod::cholmod, solvers::SparseDirectMethod::lu}) {
-    try {
-      solvers::SparseDirect direct(K, method);
-      direct.solve(b, du);
-      bool finite = true;
-      for (std::size_t i = 0; i < du.size(); ++i) finite = finite && std::isfinite(du(i));
-      if (finite) return true;
-    } catch (const solvers::FactorizationError&) {
-      // not positive definite: try LU
-    }
-  }
-  return false;
-}
 
 /// The 5 x 5 diagonal blocks of the leading n x n part of A (n a multiple of 5).
 exec::View<double***> nodal_blocks(const Eigen::SparseMatrix<double>& A, std::size_t n) {
@@ -116,8 +101,7 @@ bool linear_solve(TubePairSystem& system, const TubePairStaticOptions& o, const 
       system.condensed_rhs(r, b);
       const Eigen::SparseMatrix<double> K = system.assemble();
       if (o.linear_solver == TubePairLinearSolver::direct) {
-        ok = direct_solve(K, b, x);
-        if (!ok) failure = "linear solve failed (CHOLMOD and LU)";
+        ok = solvers::solve_cholmod_or_lu(K, b, x, failure);
       } else {
         // The assembled combined tangent as the operator (not matrix-free).
         const solvers::CsrOperator<> A{solvers::CsrOperator<>::Matrix(K)};
@@ -149,14 +133,14 @@ bool linear_solve(TubePairSystem& system, const TubePairStaticOptions& o, const 
     }
   } catch (const std::exception& e) {  // FactorizationError, PreconditionerError
     ok = false;
-    failure = std::string("linear solve failed: ") + e.what();
+    failure = e.what();
   }
   if (krylov) {
     ok = res.converged;
     rep.krylov_iterations += static_cast<long>(res.iterations);
     rep.max_krylov_iterations =
         std::max(rep.max_krylov_iterations, static_cast<long>(res.iterations));
-    if (!ok) failure = "Krylov solve failed: " + res.reason;
+    if (!ok) failure = "Krylov: " + res.reason;
   }
   ++rep.linear_solves;
   rep.linear_seconds +=
@@ -193,6 +177,86 @@ std::string contact_diagnosis(const TubePairSystem& system, double active_thresh
   return m.str();
 }
 
+/// One load level's Newton problem: the residual with the contact forces and the constraint
+/// functions, the step kept inside the barrier (fraction to the boundary, then halved while the
+/// new state penetrates) or, for the penalty law, limited in depth.
+class PairLoadLevel final : public solvers::NewtonProblem {
+ public:
+  PairLoadLevel(TubePairSystem& system, const TubePairStaticOptions& o, TubePairStaticReport& rep)
+      : system_(system),
+        o_(o),
+        rep_(rep),
+        saddle_(is_saddle(o.linear_solver)),
+        penalty_(system.options().law == ContactLaw::penalty),
+        f_ext_("pair_static::f_ext", system.dofs()),
+        r_("pair_static::r", system.dofs()),
+        du_("pair_static::du", system.dofs()) {}
+  const Vector& f_ext() const { return f_ext_; }
+
+  bool evaluate(solvers::NewtonMeasure& m) override {
+    system_.evaluate(true);
+    system_.residual(f_ext_, r_);
+    m.norm = norm2(r_);
+    m.scale = rep_.force_scale;
+    m.constraint = system_.summary(o_.active_threshold).max_constraint;
+    return true;
+  }
+  bool converged(const solvers::NewtonMeasure& m) override {
+    return m.relative() <= o_.tolerance && m.constraint <= o_.constraint_tolerance;
+  }
+  bool solve(std::string& why) override { return linear_solve(system_, o_, r_, du_, rep_, why); }
+  double admissible_step() override {
+    // Penalty: penetration is the law; only limit how deep an open node goes in one step.
+    if (penalty_) return penalty_max_step(system_, du_, o_.penalty_step_limit);
+    // Fraction to the boundary: no open gap closes by more than (1 - keep) of itself in the
+    // linearisation.
+    return o_.keep_fraction >= 0.0 ? system_.max_step(du_, o_.keep_fraction) : 1.0;
+  }
+  int search_halvings(const solvers::NewtonMeasure& /*m*/) override {
+    // Then backtrack while the true gaps show a penetration the state had not.
+    searching_ =
+        !penalty_ && o_.keep_fraction >= 0.0 && system_.summary(o_.active_threshold).min_gap > 0.0;
+    return searching_ ? o_.max_backtracks : 0;
+  }
+  void place(double step) override {
+    if (!searching_) {
+      apply_step(step);
+      return;
+    }
+    if (placed_)
+      system_.restore(before_);
+    else
+      before_ = system_.save();
+    placed_ = true;
+    apply_step(step);
+    system_.update_contacts();
+  }
+  bool acceptable(double /*step*/, const solvers::NewtonMeasure& /*m*/) override {
+    return system_.summary(o_.active_threshold).min_gap > 0.0;
+  }
+  void commit(double step) override {
+    placed_ = false;
+    rep_.min_step = std::min(rep_.min_step, step);
+  }
+
+ private:
+  // The step: du (condensed) or (du, dlambda) (saddle point) scaled by `step`.
+  void apply_step(double step) {
+    if (saddle_)
+      system_.update_saddle(du_, step);
+    else
+      system_.update(du_, step);
+  }
+
+  TubePairSystem& system_;
+  const TubePairStaticOptions& o_;
+  TubePairStaticReport& rep_;
+  bool saddle_, penalty_;
+  Vector f_ext_, r_, du_;
+  TubePairSystem::State before_;
+  bool placed_ = false, searching_ = false;
+};
+
 }  // namespace
 
 TubePairStaticReport solve_tube_pair_static(TubePairSystem& system,
@@ -200,104 +264,52 @@ TubePairStaticReport solve_tube_pair_static(TubePairSystem& system,
                                             const std::function<void(double)>& prescribe,
                                             const TubePairStaticOptions& options) {
   TubePairStaticReport rep;
-  const std::size_t n = system.dofs();
-  Vector f_ext("pair_static::f_ext", n), r("pair_static::r", n), du("pair_static::du", n);
-  const bool saddle = is_saddle(options.linear_solver);
-  const bool penalty_law = system.options().law == ContactLaw::penalty;
-  // The step: du (condensed) or (du, dlambda) (saddle point) scaled by `step`.
-  auto apply_step = [&](double step) {
-    if (saddle)
-      system.update_saddle(du, step);
-    else
-      system.update(du, step);
-  };
+  PairLoadLevel level(system, options, rep);
   double scale = options.force_scale;
   if (!(scale > 0.0)) {
-    load(0.0, f_ext);
-    scale = norm2(f_ext);
-    load(1.0, f_ext);
-    scale = std::max(scale, norm2(f_ext));
+    load(0.0, level.f_ext());
+    scale = norm2(level.f_ext());
+    load(1.0, level.f_ext());
+    scale = std::max(scale, norm2(level.f_ext()));
     if (!(scale > 0.0)) scale = 1.0;
   }
   rep.force_scale = scale;
-  double mu = 0.0, dmu = 1.0 / options.load_steps;
-  std::string failure;
-  while (mu < 1.0 - 1e-14) {
-    const double target = std::min(1.0, mu + dmu);
+  const solvers::NewtonSettings newton{.max_iterations = options.max_iterations};
+  solvers::IncrementControl control(1.0 / options.load_steps,
+                                    solvers::StepControl{.max_cuts = options.max_cuts,
+                                                         .easy_iterations = options.grow_iterations,
+                                                         .grow_after = 1});
+  solvers::NewtonOutcome outcome;
+  double mu = 0.0;
+  while (mu < 1.0) {
+    bool last = false;
+    const double dmu = control.next(mu, 1.0, last);
+    const double target = last ? 1.0 : mu + dmu;
     const TubePairSystem::State saved = system.save();
     if (prescribe) prescribe(target);
-    load(target, f_ext);
-    std::vector<double> history, constraints;
-    bool ok = false;
-    int it = 0;
-    failure.clear();
-    for (; it <= options.max_iterations; ++it) {
-      system.evaluate(true);
-      system.residual(f_ext, r);
-      const double res = norm2(r) / scale;
-      const double wmax = system.summary(options.active_threshold).max_constraint;
-      history.push_back(res);
-      constraints.push_back(wmax);
-      if (!std::isfinite(res) || !std::isfinite(wmax)) {
-        failure = "non-finite residual";
-        break;
-      }
-      if (res <= options.tolerance && wmax <= options.constraint_tolerance) {
-        ok = true;
-        break;
-      }
-      if (it == options.max_iterations) {
-        failure = "iteration limit";
-        break;
-      }
-      if (!linear_solve(system, options, r, du, rep, failure)) break;
-      if (penalty_law) {
-        // Penalty: penetration is the law; only limit how deep an open node goes in one step.
-        const double step = penalty_max_step(system, du, options.penalty_step_limit);
-        apply_step(step);
-        rep.min_step = std::min(rep.min_step, step);
-        continue;
-      }
-      // Fraction to the boundary: no open gap closes by more than (1 - keep) of itself in the
-      // linearisation; then backtrack while the true gaps show a penetration the state had not.
-      double step = options.keep_fraction >= 0.0 ? system.max_step(du, options.keep_fraction) : 1.0;
-      const double g_before = system.summary(options.active_threshold).min_gap;
-      if (options.keep_fraction >= 0.0 && g_before > 0.0) {
-        const TubePairSystem::State before = system.save();
-        for (int ls = 0;; ++ls) {
-          apply_step(step);
-          system.update_contacts();
-          if (system.summary(options.active_threshold).min_gap > 0.0 ||
-              ls == options.max_backtracks)
-            break;
-          system.restore(before);
-          step *= 0.5;
-        }
-      } else {
-        apply_step(step);
-      }
-      rep.min_step = std::min(rep.min_step, step);
-    }
-    rep.iterations += it;
-    rep.last_residuals = history;
-    rep.last_constraints = constraints;
-    if (ok) {
+    load(target, level.f_ext());
+    solvers::newton_iterate(level, newton, outcome);
+    rep.iterations += outcome.iterations;
+    rep.last_residuals = outcome.residuals;
+    rep.last_constraints = outcome.constraints;
+    if (outcome.converged) {
       mu = target;
       ++rep.load_steps;
-      rep.iterations_per_step.push_back(it);
-      if (it <= options.grow_iterations) dmu = std::min(2.0 * dmu, 1.0 / options.load_steps);
+      rep.iterations_per_step.push_back(outcome.iterations);
+      control.accepted(outcome.iterations);
       continue;
     }
     const std::string contact_state = contact_diagnosis(system, options.active_threshold);
     system.restore(saved);
-    if (++rep.cuts > options.max_cuts) {
+    ++rep.cuts;
+    if (!control.cut(dmu)) {
       std::ostringstream m;
-      m << "Newton failed (" << failure << ") at load factor " << target << ", iteration " << it
-        << ", after " << options.max_cuts << " step cuts (last increment " << dmu
-        << "); residual history:";
-      for (double h : history) m << " " << h;
+      m << "Newton failed (" << outcome.why << ") at load factor " << target << ", iteration "
+        << outcome.iterations << ", after " << options.max_cuts
+        << " step cuts in a row (last increment " << dmu << "); residual history:";
+      for (double h : outcome.residuals) m << " " << h;
       m << "; max |w| history:";
-      for (double h : constraints) m << " " << h;
+      for (double h : outcome.constraints) m << " " << h;
       m << contact_state;
       rep.message = m.str();
       rep.load_factor = mu;
@@ -305,7 +317,6 @@ TubePairStaticReport solve_tube_pair_static(TubePairSystem& system,
       rep.contact = system.summary(options.active_threshold);
       return rep;
     }
-    dmu *= 0.5;
   }
   rep.converged = true;
   rep.load_factor = 1.0;

@@ -74,7 +74,7 @@ struct TubePairStaticOptions {
   /// vanish.
   double force_scale = 0.0;
   int max_iterations = 60;   ///< Newton iterations per step
-  int max_cuts = 8;          ///< halvings of a failed step before giving up
+  int max_cuts = 8;          ///< halvings of a failed step in a row before giving up
   int grow_iterations = 30;  ///< a step taking at most this many iterations doubles the next one
   double active_threshold = 0.0;  ///< summary: a found node is active when lambda > this [N]
   /// Step limit (TubePairSystem::max_step): an open gap may close to no less than keep times
