@@ -8,6 +8,7 @@
 
 #include "core/exec/parallel.hpp"
 #include "core/exec/profiling.hpp"
+#include "core/solvers/newton.hpp"
 #include "core/solvers/preconditioners.hpp"
 #include "core/solvers/scientific.hpp"
 #include "core/solvers/sparse_direct.hpp"
@@ -61,10 +62,9 @@ struct TimeIntegrator::Attempt {
   int max_substep_iterations = 0;
   long linear_iterations = 0;
   double dw_ext = 0.0, dw_damp = 0.0;
-  // Diagnosis of a failure.
+  // The last sub-step's Newton iteration (the failed one's diagnosis: why, residual history).
+  solvers::NewtonOutcome newton;
   int failed_substep = -1;
-  std::string why;
-  std::vector<double> history;
 };
 
 namespace {
@@ -93,14 +93,6 @@ double masked_work(const Vector& x, const Vector& y, const Vector& z1, const Vec
   return s;
 }
 
-bool all_finite(const Vector& x) {
-  int bad = 0;
-  exec::parallel_reduce(
-      "dyn::finite", exec::RangePolicy<>(0, x.size()),
-      CTRFE_LAMBDA(x)(std::size_t i, int& acc) { acc += std::isfinite(x(i)) ? 0 : 1; }, bad);
-  return bad == 0;
-}
-
 }  // namespace
 
 TimeIntegrator::TimeIntegrator(SecondOrderSystem& system, std::unique_ptr<Scheme> scheme,
@@ -115,7 +107,10 @@ TimeIntegrator::TimeIntegrator(SecondOrderSystem& system, std::unique_ptr<Scheme
       f_(make("dyn::f", n_)),
       d_(make("dyn::d", n_)),
       r_(make("dyn::r", n_)),
-      work_(std::make_unique<Attempt>()) {
+      work_(std::make_unique<Attempt>()),
+      cg_(options.krylov),
+      minres_(options.krylov),
+      gmres_(options.krylov) {
   if (!scheme_) throw std::invalid_argument("TimeIntegrator: no scheme");
   if (!(options_.dt > 0.0) || !std::isfinite(options_.dt))
     throw std::invalid_argument("TimeIntegrator: the nominal step dt must be > 0");
@@ -131,7 +126,9 @@ TimeIntegrator::TimeIntegrator(SecondOrderSystem& system, std::unique_ptr<Scheme
   w.stages[0] = Stage{0.0, make("dyn::du0", n_), v_, a_};
   for (std::size_t k = 1; k < w.stages.size(); ++k)
     w.stages[k] = Stage{0.0, make("dyn::du_k", n_), make("dyn::v_k", n_), make("dyn::a_k", n_)};
-  h_ = options_.dt;
+  control_.emplace(options_.dt, options_.stepping);
+  newton_settings_ = solvers::NewtonSettings{.max_iterations = options_.newton.max_iterations,
+                                             .max_backtracks = options_.newton.max_backtracks};
 }
 
 TimeIntegrator::~TimeIntegrator() = default;
@@ -212,8 +209,7 @@ void TimeIntegrator::initialize(double t0, const Vector& v0, const Vector& a0) {
   }
   mask(a_);
   initialized_ = true;
-  h_ = options_.dt;
-  easy_ = 0;
+  control_.emplace(options_.dt, options_.stepping);
   step_count_ = 0;
   pending_cuts_ = 0;
   w_ext_ = w_damp_ = 0.0;
@@ -253,19 +249,7 @@ bool TimeIntegrator::linear_solve(const EffectiveCoefficients& c, const Vector& 
   exec::profiling::ScopedRegion region("linear_solve");
   if (options_.linear_solver == LinearSolver::direct) {
     const SparseMatrix k = assemble_effective(system_, c, free_, m_assembled_, c_assembled_);
-    for (auto method : {solvers::SparseDirectMethod::cholmod, solvers::SparseDirectMethod::lu}) {
-      try {
-        const solvers::SparseDirect direct(k, method);
-        direct.solve(rhs, x);
-        if (all_finite(x)) return true;
-        why = std::string("non-finite solution from ") + solvers::to_string(method);
-      } catch (const solvers::FactorizationError& e) {
-        why = e.what();  // not positive definite: LU next
-      } catch (const std::invalid_argument& e) {
-        why = e.what();  // not symmetric: LU next
-      }
-    }
-    return false;
+    return solvers::solve_cholmod_or_lu(k, rhs, x, why);
   }
   const EffectiveOperator op(system_, c, free_);
   // Not for cg_two_level, whose preconditioner the system builds.
@@ -280,25 +264,25 @@ bool TimeIntegrator::linear_solve(const EffectiveCoefficients& c, const Vector& 
       case LinearSolver::minres_jacobi: {
         const solvers::Jacobi<> m(solvers::diagonal_of_blocks(effective_blocks()));
         if (options_.linear_solver == LinearSolver::cg_jacobi)
-          res = solvers::Cg<>(options_.krylov).solve(op, m, rhs, x);
+          res = cg_.solve(op, m, rhs, x);
         else
-          res = solvers::Minres<>(options_.krylov).solve(op, m, rhs, x);
+          res = minres_.solve(op, m, rhs, x);
         break;
       }
       case LinearSolver::cg_block_jacobi:
       case LinearSolver::minres_block_jacobi: {
         const solvers::BlockJacobi<> m(effective_blocks());
         if (options_.linear_solver == LinearSolver::cg_block_jacobi)
-          res = solvers::Cg<>(options_.krylov).solve(op, m, rhs, x);
+          res = cg_.solve(op, m, rhs, x);
         else
-          res = solvers::Minres<>(options_.krylov).solve(op, m, rhs, x);
+          res = minres_.solve(op, m, rhs, x);
         break;
       }
       case LinearSolver::gmres_block_jacobi: {
         const solvers::BlockJacobi<> m(
             effective_blocks(),
             solvers::BlockJacobiParameters{.factorization = solvers::BlockFactorization::lu});
-        res = solvers::Gmres<>(options_.krylov).solve(op, m, rhs, x);
+        res = gmres_.solve(op, m, rhs, x);
         break;
       }
       case LinearSolver::cg_two_level: {
@@ -308,7 +292,7 @@ bool TimeIntegrator::linear_solve(const EffectiveCoefficients& c, const Vector& 
           why = "cg_two_level: the system has no preconditioner of its own";
           return false;
         }
-        res = solvers::Cg<>(options_.krylov).solve(op, *m, rhs, x);
+        res = cg_.solve(op, *m, rhs, x);
         break;
       }
       case LinearSolver::direct:
@@ -326,6 +310,134 @@ bool TimeIntegrator::linear_solve(const EffectiveCoefficients& c, const Vector& 
   return true;
 }
 
+/// One sub-step's Newton problem on the effective system (paper eq. 13): the increment du from
+/// the step start is the unknown, R the weighted balance divided by (1 - alpha_f) and masked, its
+/// scale the largest of the forces that balance in it (the file comment of the header).
+class TimeIntegrator::SubStepProblem final : public solvers::NewtonProblem {
+ public:
+  SubStepProblem(TimeIntegrator& in, Attempt& w, double t_k, const EffectiveCoefficients& c,
+                 double w_a, double w_an, double w_n, double known_scale)
+      : in_(in),
+        w_(w),
+        s_(w.sub),
+        nw_(in.options_.newton),
+        t_k_(t_k),
+        c_(c),
+        w_a_(w_a),
+        w_an_(w_an),
+        w_n_(w_n),
+        known_scale_(known_scale) {}
+
+  bool evaluate(solvers::NewtonMeasure& m) override {
+    return residual(w_.du, true, m.norm, m.scale);
+  }
+  std::string rejection() const override { return in_.system_.rejection(); }
+  bool converged(const solvers::NewtonMeasure& m) override {
+    const bool stalled = m.norm <= nw_.floor_tolerance * m.scale && m.norm > 0.5 * previous_norm_;
+    previous_norm_ = m.norm;
+    return m.norm <= nw_.tolerance * m.scale + nw_.absolute_tolerance ||
+           last_correction_ <= nw_.increment_tolerance * masked_norm(w_.du, in_.free_) || stalled;
+  }
+  bool solve(std::string& why) override {
+    blas::scale<>(-1.0, w_.res, w_.rhs);
+    if (!in_.linear_solve(c_, w_.rhs, w_.delta, why)) return false;
+    in_.mask(w_.delta);
+    return true;
+  }
+  double admissible_step() override {
+    // The system's feasible fraction (a barrier's gaps kept open), 1 for most.
+    return std::clamp(in_.system_.admissible_step(w_.delta), 0.0, 1.0);
+  }
+  int search_halvings(const solvers::NewtonMeasure& /*m*/) override {
+    return nw_.line_search ? 4 : 0;
+  }
+  void place(double step) override {
+    if (!nw_.line_search) return;  // the admissible step is taken: commit moves du
+    blas::copy<>(w_.du, w_.du_trial);
+    blas::axpy<>(step, w_.delta, w_.du_trial);
+  }
+  bool acceptable(double /*step*/, const solvers::NewtonMeasure& m) override {
+    double tn = 0.0, ts = 0.0;
+    return residual(w_.du_trial, false, tn, ts) && std::isfinite(tn) && tn < m.norm;
+  }
+  void commit(double step) override {
+    blas::axpy<>(step, w_.delta, w_.du);
+    last_correction_ = step * masked_norm(w_.delta, in_.free_);
+  }
+  void retreat(double step) override {
+    blas::axpy<>(-step, w_.delta, w_.du);
+    last_correction_ = step * masked_norm(w_.delta, in_.free_);
+  }
+
+ private:
+  /// R(du) at the system's current iterate; false if the system rejects the configuration.
+  bool residual(const Vector& du, bool with_tangent, double& norm, double& scale) {
+    SecondOrderSystem& system = in_.system_;
+    const RayleighDamping& ray = in_.options_.rayleigh;
+    system.set_increment(*w_.start, du);
+    system.set_time(t_k_);
+    if (!system.evaluate(with_tangent || ray.beta != 0.0)) return false;
+    system.internal_force(w_.f);
+    system.external_force(t_k_, w_.r);
+    {
+      const Vector a = w_.a, v = w_.v, ak = s_.a_known, vk = s_.v_known, d = du;
+      const double ka = s_.k_a, kv = s_.k_v;
+      exec::parallel_for(
+          "dyn::rates", exec::RangePolicy<>(0, in_.n_),
+          CTRFE_LAMBDA(a, v, ak, vk, d, ka, kv)(std::size_t i) {
+            a(i) = ka * d(i) + ak(i);
+            v(i) = kv * d(i) + vk(i);
+          });
+    }
+    in_.mask(w_.a);
+    in_.mask(w_.v);
+    blas::fill<>(0.0, w_.d);
+    if (system.has_damping()) system.damping_force(w_.v, w_.d);
+    if (ray.alpha != 0.0) {
+      system.apply(Operator::mass, w_.v, w_.tmp);
+      blas::axpy<>(ray.alpha, w_.tmp, w_.d);
+    }
+    if (ray.beta != 0.0) {
+      system.apply(Operator::stiffness, w_.v, w_.tmp);
+      blas::axpy<>(ray.beta, w_.tmp, w_.d);
+    }
+    system.apply(Operator::mass, w_.a, w_.ma);
+    {
+      const Vector res = w_.res, ma = w_.ma, man = w_.ma_n, d = w_.d, f = w_.f, r = w_.r,
+                   dn = in_.d_, fn = in_.f_, rn = in_.r_;
+      const bool with_n = s_.alpha_f != 0.0, with_an = s_.alpha_m != 0.0;
+      const double w_a = w_a_, w_an = w_an_, w_n = w_n_;
+      exec::parallel_for(
+          "dyn::residual", exec::RangePolicy<>(0, in_.n_),
+          CTRFE_LAMBDA(res, ma, man, d, f, r, dn, fn, rn, with_n, with_an, w_a, w_an,
+                       w_n)(std::size_t i) {
+            double x = w_a * ma(i) + d(i) + f(i) - r(i);
+            if (with_an) x += w_an * man(i);
+            if (with_n) x += w_n * (dn(i) + fn(i) - rn(i));
+            res(i) = x;
+          });
+    }
+    in_.mask(w_.res);
+    const Vector& free = in_.free_;
+    norm = masked_norm(w_.res, free);
+    system.apply(Operator::mass, du, w_.tmp);
+    scale = std::max({masked_norm(w_.f, free), masked_norm(w_.r, free), masked_norm(w_.ma, free),
+                      masked_norm(w_.d, free), w_a_ * s_.k_a * masked_norm(w_.tmp, free),
+                      known_scale_});
+    return true;
+  }
+
+  TimeIntegrator& in_;
+  Attempt& w_;
+  const SubStep& s_;
+  const NewtonOptions& nw_;
+  double t_k_;
+  EffectiveCoefficients c_;
+  double w_a_, w_an_, w_n_, known_scale_;
+  double last_correction_ = std::numeric_limits<double>::infinity();
+  double previous_norm_ = std::numeric_limits<double>::infinity();
+};
+
 bool TimeIntegrator::solve_substep(int k, double h, Attempt& w) {
   SubStep& s = w.sub;
   scheme_->substep(k, h, w.stages, s);
@@ -337,7 +449,6 @@ bool TimeIntegrator::solve_substep(int k, double h, Attempt& w) {
   const double wf = 1.0 / (1.0 - s.alpha_f);  // the balance is divided by (1 - alpha_f)
   const double w_a = (1.0 - s.alpha_m) * wf, w_an = s.alpha_m * wf, w_n = s.alpha_f * wf;
   const RayleighDamping& ray = options_.rayleigh;
-  const bool needs_tangent_for_residual = ray.beta != 0.0;
   const EffectiveCoefficients c{w_a * s.k_a + ray.alpha * s.k_v, s.k_v, 1.0 + ray.beta * s.k_v};
   if (k == 0 && s.alpha_m != 0.0) system_.apply(Operator::mass, a_, w.ma_n);
   // The part of the residual's scale that is fixed over the sub-step. The inertia of a_known:
@@ -368,141 +479,14 @@ bool TimeIntegrator::solve_substep(int k, double h, Attempt& w) {
     }
   }
 
-  // R(du) at the system's current iterate; false if the system rejects the configuration.
-  const auto residual = [&](const Vector& du, bool with_tangent, double& norm, double& scale) {
-    system_.set_increment(*w.start, du);
-    system_.set_time(t_k);
-    if (!system_.evaluate(with_tangent || needs_tangent_for_residual)) return false;
-    system_.internal_force(w.f);
-    system_.external_force(t_k, w.r);
-    {
-      const Vector a = w.a, v = w.v, ak = s.a_known, vk = s.v_known, d = du;
-      const double ka = s.k_a, kv = s.k_v;
-      exec::parallel_for(
-          "dyn::rates", exec::RangePolicy<>(0, n_),
-          CTRFE_LAMBDA(a, v, ak, vk, d, ka, kv)(std::size_t i) {
-            a(i) = ka * d(i) + ak(i);
-            v(i) = kv * d(i) + vk(i);
-          });
-    }
-    mask(w.a);
-    mask(w.v);
-    blas::fill<>(0.0, w.d);
-    if (system_.has_damping()) system_.damping_force(w.v, w.d);
-    if (ray.alpha != 0.0 || ray.beta != 0.0) {
-      if (ray.alpha != 0.0) {
-        system_.apply(Operator::mass, w.v, w.tmp);
-        blas::axpy<>(ray.alpha, w.tmp, w.d);
-      }
-      if (ray.beta != 0.0) {
-        system_.apply(Operator::stiffness, w.v, w.tmp);
-        blas::axpy<>(ray.beta, w.tmp, w.d);
-      }
-    }
-    system_.apply(Operator::mass, w.a, w.ma);
-    {
-      const Vector res = w.res, ma = w.ma, man = w.ma_n, d = w.d, f = w.f, r = w.r, dn = d_,
-                   fn = f_, rn = r_;
-      const bool with_n = s.alpha_f != 0.0, with_an = s.alpha_m != 0.0;
-      exec::parallel_for(
-          "dyn::residual", exec::RangePolicy<>(0, n_),
-          CTRFE_LAMBDA(res, ma, man, d, f, r, dn, fn, rn, with_n, with_an, w_a, w_an,
-                       w_n)(std::size_t i) {
-            double x = w_a * ma(i) + d(i) + f(i) - r(i);
-            if (with_an) x += w_an * man(i);
-            if (with_n) x += w_n * (dn(i) + fn(i) - rn(i));
-            res(i) = x;
-          });
-    }
-    mask(w.res);
-    norm = masked_norm(w.res, free_);
-    system_.apply(Operator::mass, du, w.tmp);
-    scale =
-        std::max({masked_norm(w.f, free_), masked_norm(w.r, free_), masked_norm(w.ma, free_),
-                  masked_norm(w.d, free_), w_a * s.k_a * masked_norm(w.tmp, free_), known_scale});
-    return true;
-  };
-
-  const NewtonOptions& nw = options_.newton;
-  w.history.clear();
-  double last_correction = std::numeric_limits<double>::infinity();
-  double previous_norm = std::numeric_limits<double>::infinity();
-  double applied = 0.0;  // the fraction of the last correction w.delta that du holds
-  for (int it = 0;; ++it) {
-    double norm = 0.0, scale = 0.0;
-    bool admitted = residual(w.du, true, norm, scale);
-    // A rejected configuration after a correction: back along it, halving.
-    for (int b = 0; !admitted && it > 0 && b < nw.max_backtracks; ++b) {
-      applied *= 0.5;
-      blas::axpy<>(-applied, w.delta, w.du);
-      last_correction = applied * masked_norm(w.delta, free_);
-      admitted = residual(w.du, true, norm, scale);
-    }
-    if (!admitted) {
-      const std::string reason = system_.rejection();
-      w.why =
-          "the system rejected the configuration (evaluate returned false" +
-          (reason.empty() ? std::string() : ": " + reason) + ")" +
-          (it > 0 ? " after " + std::to_string(nw.max_backtracks) + " halvings of the correction"
-                  : std::string());
-      w.failed_substep = k;
-      return false;
-    }
-    const double rel = scale > 0.0 ? norm / scale : norm;
-    w.history.push_back(rel);
-    if (!std::isfinite(norm)) {
-      w.why = "non-finite residual";
-      w.failed_substep = k;
-      return false;
-    }
-    const bool stalled = norm <= nw.floor_tolerance * scale && norm > 0.5 * previous_norm;
-    previous_norm = norm;
-    if (norm <= nw.tolerance * scale + nw.absolute_tolerance ||
-        last_correction <= nw.increment_tolerance * masked_norm(w.du, free_) || stalled) {
-      w.iterations += it;
-      w.max_substep_iterations = std::max(w.max_substep_iterations, it);
-      break;
-    }
-    if (it == nw.max_iterations) {
-      w.why = "no convergence in " + std::to_string(nw.max_iterations) + " Newton iterations";
-      w.iterations += it;
-      w.failed_substep = k;
-      return false;
-    }
-    blas::scale<>(-1.0, w.res, w.rhs);
-    std::string why;
-    if (!linear_solve(c, w.rhs, w.delta, why)) {
-      w.why = "linear solve failed: " + why;
-      w.iterations += it;
-      w.failed_substep = k;
-      return false;
-    }
-    mask(w.delta);
-    // The system's feasible fraction (a barrier's gaps kept open), 1 for most.
-    const double admissible = std::clamp(system_.admissible_step(w.delta), 0.0, 1.0);
-    if (!(admissible > 0.0)) {
-      w.why = "the system admits no step along the correction";
-      w.iterations += it;
-      w.failed_substep = k;
-      return false;
-    }
-    if (nw.line_search) {
-      double step = admissible;
-      for (int ls = 0; ls < 4; ++ls) {
-        blas::copy<>(w.du, w.du_trial);
-        blas::axpy<>(step, w.delta, w.du_trial);
-        double tn = 0.0, ts = 0.0;
-        if (residual(w.du_trial, false, tn, ts) && std::isfinite(tn) && tn < norm) break;
-        step *= 0.5;
-      }
-      blas::axpy<>(step, w.delta, w.du);
-      applied = step;
-    } else {
-      blas::axpy<>(admissible, w.delta, w.du);
-      applied = admissible;
-    }
-    last_correction = applied * masked_norm(w.delta, free_);
+  SubStepProblem problem(*this, w, t_k, c, w_a, w_an, w_n, known_scale);
+  solvers::newton_iterate(problem, newton_settings_, w.newton);
+  w.iterations += w.newton.iterations;
+  if (!w.newton.converged) {
+    w.failed_substep = k;
+    return false;
   }
+  w.max_substep_iterations = std::max(w.max_substep_iterations, w.newton.iterations);
 
   // The converged sub-step becomes stage k + 1; work integrals over it.
   out.fraction = s.fraction;
@@ -524,7 +508,6 @@ bool TimeIntegrator::attempt(double h, Attempt& w) {
   w.linear_iterations = 0;
   w.dw_ext = w.dw_damp = 0.0;
   w.failed_substep = -1;
-  w.why.clear();
   blas::copy<>(r_, w.r_prev);
   blas::copy<>(d_, w.d_prev);
   for (int k = 0; k < scheme_->substeps(); ++k)
@@ -562,7 +545,7 @@ bool TimeIntegrator::try_step(double h) {
   } else {
     ++totals_.cuts;
     ++pending_cuts_;
-    totals_.last_residuals = w.history;
+    totals_.last_residuals = w.newton.residuals;
   }
   return ok;
 }
@@ -570,56 +553,42 @@ bool TimeIntegrator::try_step(double h) {
 DynamicReport TimeIntegrator::advance_to(double t_end) {
   if (!initialized_) throw std::logic_error("TimeIntegrator: initialize() first");
   DynamicReport rep;
-  const double nominal = options_.dt;
-  const double eps = 1e-12 * nominal;
-  int cuts_in_row = 0;
+  const double eps = 1e-12 * options_.dt;
   Attempt& w = *work_;
   while (t_ < t_end - eps) {
-    double h = h_;
-    bool clipped = false;
-    if (t_end - t_ <= h * (1.0 + 1e-9)) {
-      h = t_end - t_;
-      clipped = true;
-    }
+    bool last = false;
+    const double h = control_->next(t_, t_end, last);
     const double t_start = t_;
     const bool ok = try_step(h);
     rep.newton_iterations += w.iterations;
     rep.linear_iterations += w.linear_iterations;
     if (ok) {
-      if (clipped) t_ = t_end;  // no round-off sliver left for another step
+      if (last) t_ = t_end;  // no round-off sliver left for another step
       ++rep.steps;
       rep.smallest_step = std::min(rep.smallest_step, h);
       rep.largest_step = std::max(rep.largest_step, h);
-      cuts_in_row = 0;
-      easy_ = w.max_substep_iterations <= options_.stepping.easy_iterations ? easy_ + 1 : 0;
-      if (easy_ >= options_.stepping.grow_after && h_ < nominal) {
-        h_ = std::min(2.0 * h_, nominal);
-        easy_ = 0;
-      }
+      control_->accepted(w.max_substep_iterations);
       continue;
     }
     ++rep.cuts;
-    ++cuts_in_row;
-    easy_ = 0;
-    rep.last_residuals = w.history;
+    rep.last_residuals = w.newton.residuals;
     rep.failed_time = totals_.failed_time = t_start;
     rep.failed_step = totals_.failed_step = h;
-    if (cuts_in_row > options_.stepping.max_cuts) {
+    if (!control_->cut(h)) {
       std::ostringstream m;
       m.precision(12);
       m << scheme_->describe() << ": Newton failed in sub-step " << (w.failed_substep + 1) << "/"
         << scheme_->substeps()
         << " (to t = " << t_start + (w.failed_substep >= 0 ? w.sub.fraction : 1.0) * h
         << ") of the step from t = " << t_start << " with dt = " << scientific(h) << " after "
-        << options_.stepping.max_cuts << " step cuts (nominal dt " << scientific(nominal)
-        << "): " << w.why << "; relative residual history:";
-      for (double x : w.history) m << " " << scientific(x);
+        << options_.stepping.max_cuts << " step cuts (nominal dt " << scientific(options_.dt)
+        << "): " << w.newton.why << "; relative residual history:";
+      for (double x : w.newton.residuals) m << " " << scientific(x);
       rep.message = m.str();
       totals_.message = rep.message;
       rep.time = t_;
       return rep;
     }
-    h_ = 0.5 * h;
   }
   rep.completed = true;
   rep.time = t_;

@@ -24,13 +24,16 @@
 #include <functional>
 #include <limits>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "core/dynamics/effective_operator.hpp"
 #include "core/dynamics/schemes.hpp"
 #include "core/dynamics/second_order_system.hpp"
+#include "core/solvers/increment_control.hpp"
 #include "core/solvers/krylov.hpp"
+#include "core/solvers/newton.hpp"
 
 namespace ctrfe::dynamics {
 
@@ -81,11 +84,8 @@ struct NewtonOptions {
   int max_backtracks = 6;
 };
 
-struct StepControl {
-  int max_cuts = 8;         ///< halvings in a row before the run fails
-  int easy_iterations = 4;  ///< a step whose sub-steps all converge in <= this many is easy
-  int grow_after = 2;       ///< easy steps in a row before the step doubles (up to nominal)
-};
+/// Step cutting and growth (increment_control.hpp): the same as for the statics' load steps.
+using StepControl = solvers::StepControl;
 
 struct DynamicOptions {
   double dt = 0.0;  ///< nominal (and largest) step
@@ -175,6 +175,7 @@ class TimeIntegrator {
 
  private:
   struct Attempt;
+  class SubStepProblem;
   bool attempt(double h, Attempt& at);
   bool solve_substep(int k, double h, Attempt& at);
   bool linear_solve(const EffectiveCoefficients& c, const Vector& rhs, const Vector& x,
@@ -194,8 +195,7 @@ class TimeIntegrator {
   SparseMatrix m_assembled_, c_assembled_;
   exec::View<double***> m_blocks_, c_blocks_;
   bool initialized_ = false;
-  double h_ = 0.0;  // the current step size of the adaptive control (nominal after initialize)
-  int easy_ = 0;    // easy steps in a row
+  std::optional<solvers::IncrementControl> control_;  // the adaptive step (after the checks)
   long step_count_ = 0;
   int pending_cuts_ = 0;
   double w_ext_ = 0.0, w_damp_ = 0.0;
@@ -203,6 +203,11 @@ class TimeIntegrator {
   TimeSeries series_;
   DynamicReport totals_;
   std::unique_ptr<Attempt> work_;
+  solvers::NewtonSettings newton_settings_;
+  // The Krylov solvers live as long as the integrator: their workspace is allocated once.
+  solvers::Cg<> cg_;
+  solvers::Minres<> minres_;
+  solvers::Gmres<> gmres_;
 };
 
 }  // namespace ctrfe::dynamics
