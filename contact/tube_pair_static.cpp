@@ -280,46 +280,44 @@ TubePairStaticReport solve_tube_pair_static(TubePairSystem& system,
                                                          .easy_iterations = options.grow_iterations,
                                                          .grow_after = 1});
   solvers::NewtonOutcome outcome;
-  double mu = 0.0;
-  while (mu < 1.0) {
-    bool last = false;
-    const double dmu = control.next(mu, 1.0, last);
-    const double target = last ? 1.0 : mu + dmu;
-    const TubePairSystem::State saved = system.save();
-    if (prescribe) prescribe(target);
-    load(target, level.f_ext());
-    solvers::newton_iterate(level, newton, outcome);
-    rep.iterations += outcome.iterations;
-    rep.last_residuals = outcome.residuals;
-    rep.last_constraints = outcome.constraints;
-    if (outcome.converged) {
-      mu = target;
-      ++rep.load_steps;
-      rep.iterations_per_step.push_back(outcome.iterations);
-      control.accepted(outcome.iterations);
-      continue;
-    }
-    const std::string contact_state = contact_diagnosis(system, options.active_threshold);
-    system.restore(saved);
-    ++rep.cuts;
-    if (!control.cut(dmu)) {
-      std::ostringstream m;
-      m << "Newton failed (" << outcome.why << ") at load factor " << target << ", iteration "
-        << outcome.iterations << ", after " << options.max_cuts
-        << " step cuts in a row (last increment " << dmu << "); residual history:";
-      for (double h : outcome.residuals) m << " " << h;
-      m << "; max |w| history:";
-      for (double h : outcome.constraints) m << " " << h;
-      m << contact_state;
-      rep.message = m.str();
-      rep.load_factor = mu;
-      system.evaluate(false);
-      rep.contact = system.summary(options.active_threshold);
-      return rep;
-    }
+  double mu = 0.0, target = 0.0;
+  std::string contact_state;
+  const solvers::PathOutcome path =
+      solvers::follow_path(control, 0.0, 1.0, [&](double dmu, bool last, int& iterations) {
+        target = last ? 1.0 : mu + dmu;
+        const TubePairSystem::State saved = system.save();
+        if (prescribe) prescribe(target);
+        load(target, level.f_ext());
+        solvers::newton_iterate(level, newton, outcome);
+        rep.iterations += outcome.iterations;
+        rep.last_residuals = outcome.residuals;
+        rep.last_constraints = outcome.constraints;
+        iterations = outcome.iterations;
+        if (outcome.converged) {
+          mu = target;
+          ++rep.load_steps;
+          rep.iterations_per_step.push_back(outcome.iterations);
+          return true;
+        }
+        contact_state = contact_diagnosis(system, options.active_threshold);
+        system.restore(saved);
+        ++rep.cuts;
+        return false;
+      });
+  rep.converged = path.completed;
+  rep.load_factor = path.completed ? 1.0 : mu;
+  if (!path.completed) {
+    std::ostringstream m;
+    m << "Newton failed (" << outcome.why << ") at load factor " << target << ", iteration "
+      << outcome.iterations << ", after " << options.max_cuts
+      << " step cuts in a row (last increment " << path.failed_step << "); residual history:";
+    for (double h : outcome.residuals) m << " " << h;
+    m << "; max |w| history:";
+    for (double h : outcome.constraints) m << " " << h;
+    m << contact_state;
+    rep.message = m.str();
+    system.evaluate(false);
   }
-  rep.converged = true;
-  rep.load_factor = 1.0;
   rep.contact = system.summary(options.active_threshold);
   return rep;
 }

@@ -553,46 +553,43 @@ bool TimeIntegrator::try_step(double h) {
 DynamicReport TimeIntegrator::advance_to(double t_end) {
   if (!initialized_) throw std::logic_error("TimeIntegrator: initialize() first");
   DynamicReport rep;
-  const double eps = 1e-12 * options_.dt;
   Attempt& w = *work_;
-  while (t_ < t_end - eps) {
-    bool last = false;
-    const double h = control_->next(t_, t_end, last);
-    const double t_start = t_;
-    const bool ok = try_step(h);
-    rep.newton_iterations += w.iterations;
-    rep.linear_iterations += w.linear_iterations;
-    if (ok) {
-      if (last) t_ = t_end;  // no round-off sliver left for another step
-      ++rep.steps;
-      rep.smallest_step = std::min(rep.smallest_step, h);
-      rep.largest_step = std::max(rep.largest_step, h);
-      control_->accepted(w.max_substep_iterations);
-      continue;
-    }
-    ++rep.cuts;
-    rep.last_residuals = w.newton.residuals;
-    rep.failed_time = totals_.failed_time = t_start;
-    rep.failed_step = totals_.failed_step = h;
-    if (!control_->cut(h)) {
-      std::ostringstream m;
-      m.precision(12);
-      m << scheme_->describe() << ": Newton failed in sub-step " << (w.failed_substep + 1) << "/"
-        << scheme_->substeps()
-        << " (to t = " << t_start + (w.failed_substep >= 0 ? w.sub.fraction : 1.0) * h
-        << ") of the step from t = " << t_start << " with dt = " << scientific(h) << " after "
-        << options_.stepping.max_cuts << " step cuts (nominal dt " << scientific(options_.dt)
-        << "): " << w.newton.why << "; relative residual history:";
-      for (double x : w.newton.residuals) m << " " << scientific(x);
-      rep.message = m.str();
-      totals_.message = rep.message;
-      rep.time = t_;
-      return rep;
-    }
-  }
-  rep.completed = true;
+  const solvers::PathOutcome path =
+      solvers::follow_path(*control_, t_, t_end, [&](double h, bool last, int& iterations) {
+        const double t_start = t_;
+        const bool ok = try_step(h);
+        rep.newton_iterations += w.iterations;
+        rep.linear_iterations += w.linear_iterations;
+        iterations = w.max_substep_iterations;
+        if (ok) {
+          if (last) t_ = t_end;  // no round-off sliver left for another step
+          ++rep.steps;
+          rep.smallest_step = std::min(rep.smallest_step, h);
+          rep.largest_step = std::max(rep.largest_step, h);
+          return true;
+        }
+        ++rep.cuts;
+        rep.last_residuals = w.newton.residuals;
+        rep.failed_time = totals_.failed_time = t_start;
+        rep.failed_step = totals_.failed_step = h;
+        return false;
+      });
   rep.time = t_;
-  totals_.completed = true;
+  if (path.completed) {
+    rep.completed = totals_.completed = true;
+    return rep;
+  }
+  const double h = path.failed_step, t_start = t_;
+  std::ostringstream m;
+  m.precision(12);
+  m << scheme_->describe() << ": Newton failed in sub-step " << (w.failed_substep + 1) << "/"
+    << scheme_->substeps()
+    << " (to t = " << t_start + (w.failed_substep >= 0 ? w.sub.fraction : 1.0) * h
+    << ") of the step from t = " << t_start << " with dt = " << scientific(h) << " after "
+    << options_.stepping.max_cuts << " step cuts (nominal dt " << scientific(options_.dt)
+    << "): " << w.newton.why << "; relative residual history:";
+  for (double x : w.newton.residuals) m << " " << scientific(x);
+  rep.message = totals_.message = m.str();
   return rep;
 }
 

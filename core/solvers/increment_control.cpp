@@ -39,4 +39,25 @@ bool IncrementControl::cut(double tried) {
   return true;
 }
 
+PathOutcome follow_path(IncrementControl& control, double position, double end,
+                        const StepAttempt& attempt) {
+  PathOutcome out;
+  out.position = position;
+  const double sliver = 1e-12 * control.nominal();
+  while (out.position < end - sliver) {
+    bool last = false;
+    const double step = control.next(out.position, end, last);
+    int iterations = 0;
+    if (attempt(step, last, iterations)) {
+      out.position = last ? end : out.position + step;
+      control.accepted(iterations);
+      continue;
+    }
+    out.failed_step = step;
+    if (!control.cut(step)) return out;
+  }
+  out.completed = true;
+  return out;
+}
+
 }  // namespace ctrfe::solvers

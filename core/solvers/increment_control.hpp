@@ -7,6 +7,8 @@
 /// after a run of easy steps, and given up after more than max_cuts failures in a row. The last
 /// step of a range is clipped so that it ends exactly on the range's end.
 
+#include <functional>
+
 namespace ctrfe::solvers {
 
 struct StepControl {
@@ -44,5 +46,24 @@ class IncrementControl {
   int cuts_in_row_ = 0;
   long cuts_ = 0;
 };
+
+/// One try at a step of size `step` from the current position (`last`: the step ends on the
+/// range's end, which the caller lands on exactly). The caller saves its state, takes the step
+/// (load level or time), iterates, and restores the state if it failed. Returns whether the step
+/// converged; `iterations`: the most Newton iterations one of its solves took (for the growth
+/// rule).
+using StepAttempt = std::function<bool(double step, bool last, int& iterations)>;
+
+struct PathOutcome {
+  bool completed = false;
+  double position = 0.0;     ///< reached: the end, or the last accepted step's end
+  double failed_step = 0.0;  ///< the step of the last failed try (when not completed)
+};
+
+/// Steps from `position` to `end` (load factor or time) by attempt(), cutting failed steps and
+/// growing back after easy ones, until `end` (within 1e-12 of the nominal increment: no
+/// round-off sliver is stepped) or a step fails more than max_cuts times in a row.
+PathOutcome follow_path(IncrementControl& control, double position, double end,
+                        const StepAttempt& attempt);
 
 }  // namespace ctrfe::solvers

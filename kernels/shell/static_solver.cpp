@@ -151,39 +151,37 @@ StaticReport solve_static(ShellSystem& system,
       1.0 / options.load_steps,
       solvers::StepControl{.max_cuts = options.max_cuts, .easy_iterations = 4, .grow_after = 1});
   solvers::NewtonOutcome outcome;
-  double lambda = 0.0;
-  while (lambda < 1.0) {
-    bool last = false;
-    const double dlambda = control.next(lambda, 1.0, last);
-    const double target = last ? 1.0 : lambda + dlambda;
-    const ShellSystem::State saved = system.save();
-    if (prescribe) prescribe(target);
-    load(target, level.f_ext());
-    solvers::newton_iterate(level, newton, outcome);
-    rep.iterations += outcome.iterations;
-    rep.last_residuals = outcome.residuals;
-    if (outcome.converged) {
-      lambda = target;
-      ++rep.load_steps;
-      rep.iterations_per_step.push_back(outcome.iterations);
-      control.accepted(outcome.iterations);
-      continue;
-    }
-    system.restore(saved);
-    ++rep.cuts;
-    if (!control.cut(dlambda)) {
-      std::ostringstream m;
-      m << "Newton failed (" << outcome.why << ") at load factor " << target << " after "
-        << options.max_cuts << " step cuts in a row (last increment " << dlambda
-        << "); residual history:";
-      for (double h : outcome.residuals) m << " " << h;
-      rep.message = m.str();
-      rep.load_factor = lambda;
-      return rep;
-    }
+  double lambda = 0.0, target = 0.0;
+  const solvers::PathOutcome path =
+      solvers::follow_path(control, 0.0, 1.0, [&](double dlambda, bool last, int& iterations) {
+        target = last ? 1.0 : lambda + dlambda;
+        const ShellSystem::State saved = system.save();
+        if (prescribe) prescribe(target);
+        load(target, level.f_ext());
+        solvers::newton_iterate(level, newton, outcome);
+        rep.iterations += outcome.iterations;
+        rep.last_residuals = outcome.residuals;
+        iterations = outcome.iterations;
+        if (outcome.converged) {
+          lambda = target;
+          ++rep.load_steps;
+          rep.iterations_per_step.push_back(outcome.iterations);
+          return true;
+        }
+        system.restore(saved);
+        ++rep.cuts;
+        return false;
+      });
+  rep.converged = path.completed;
+  rep.load_factor = path.completed ? 1.0 : lambda;
+  if (!path.completed) {
+    std::ostringstream m;
+    m << "Newton failed (" << outcome.why << ") at load factor " << target << " after "
+      << options.max_cuts << " step cuts in a row (last increment " << path.failed_step
+      << "); residual history:";
+    for (double h : outcome.residuals) m << " " << h;
+    rep.message = m.str();
   }
-  rep.converged = true;
-  rep.load_factor = 1.0;
   return rep;
 }
 

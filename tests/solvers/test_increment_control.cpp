@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <stdexcept>
+#include <vector>
 
 #include "core/solvers/increment_control.hpp"
 
@@ -68,6 +69,31 @@ TEST(IncrementControl, TheLastStepLandsOnTheEnd) {
   EXPECT_NEAR(h, 0.1, 1e-15);
   ASSERT_TRUE(d.cut(h));
   EXPECT_NEAR(d.increment(), 0.05, 1e-15);
+}
+
+TEST(IncrementControl, FollowPathCutsGrowsAndLandsOnTheEnd) {
+  // Steps above 0.3 fail: 1 and 0.5 fail, 0.25 converges (2 iterations: easy), 0.25 again, then
+  // with grow_after 2 the increment doubles to 0.5 and fails, 0.25 ... up to the end.
+  IncrementControl c(1.0, StepControl{.max_cuts = 3, .easy_iterations = 4, .grow_after = 2});
+  std::vector<double> tried;
+  const PathOutcome out = follow_path(c, 0.0, 1.0, [&](double step, bool, int& iterations) {
+    tried.push_back(step);
+    iterations = 2;
+    return step <= 0.3;
+  });
+  EXPECT_TRUE(out.completed);
+  EXPECT_EQ(out.position, 1.0);
+  EXPECT_EQ(tried, (std::vector<double>{1.0, 0.5, 0.25, 0.25, 0.5, 0.25, 0.25}));
+  EXPECT_EQ(c.cuts(), 3);
+
+  IncrementControl d(1.0, StepControl{.max_cuts = 2});
+  const PathOutcome stuck = follow_path(d, 0.5, 1.0, [](double, bool, int& iterations) {
+    iterations = 0;
+    return false;
+  });
+  EXPECT_FALSE(stuck.completed);
+  EXPECT_EQ(stuck.position, 0.5);
+  EXPECT_EQ(stuck.failed_step, 0.125);  // 0.5 (clipped), 0.25, 0.125: the third in a row
 }
 
 TEST(IncrementControl, RejectsBadSettings) {
