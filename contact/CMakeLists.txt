@@ -24,9 +24,7 @@ add_library(ctrfe_contact
   broad_phase.cpp
   tube_pair_system.cpp
   tube_pair_static.cpp
-  tube_pair_setup.cpp
   tube_pair_dynamics.cpp
-  tube_pair_dynamic_cases.cpp
 )
 target_include_directories(ctrfe_contact PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(ctrfe_contact PUBLIC ctrfe_contact_kernels ctrfe_core ctrfe_kernels fcl

@@ -3,7 +3,7 @@
 /// Tube-tube contact search cost on robot C's nested tubes (paper sec. 4: outer tube mid radius
 /// 1.22, wall 0.22, one arc of 150 mm on radius 93; inner tube mid radius 0.875, wall 0.44, 18 mm
 /// straight then the same arc, placed so that the arcs coincide: a radial clearance of 0.015 mm;
-/// contact::robot_c_meshes), search radius 0.05 mm, face margin 0.01 mm, inner tube's outer
+/// verification::robot_c_meshes), search radius 0.05 mm, face margin 0.01 mm, inner tube's outer
 /// surface (contactor nodes) against the outer tube's bore (target faces). Meshes (the mesh
 /// argument):
 ///   0: MITC4 16 around x 120 along the arc (outer 1,920 faces; inner 2,176 nodes);
@@ -44,11 +44,11 @@
 #include <utility>
 #include <vector>
 
+#include "apps/verification/tube_pair_setup.hpp"
 #include "contact/broad_phase.hpp"
 #include "contact/contact_surface.hpp"
 #include "contact/narrow_phase.hpp"
 #include "contact/tube_pair_dynamics.hpp"
-#include "contact/tube_pair_setup.hpp"
 #include "contact/tube_pair_static.hpp"
 #include "contact/tube_pair_system.hpp"
 #include "core/dynamics/schemes.hpp"
@@ -74,7 +74,7 @@ struct Robot {
   int placement = 0;
 
   Robot(ElementType type, int n_circ, int n_arc) {
-    contact::RobotPairMeshes m = contact::robot_c_meshes(type, n_circ, n_arc);
+    verification::RobotPairMeshes m = verification::robot_c_meshes(type, n_circ, n_arc);
     outer = std::move(m.outer);
     inner = std::move(m.inner);
     for (int k = 0; k < 2; ++k) {
@@ -186,8 +186,8 @@ void BM_NewtonIterationContact(benchmark::State& state) {
   exec::initialize({.threads = static_cast<int>(state.range(1)), .yield_to_neighbours = false});
   Robot r = make_robot(static_cast<int>(state.range(0)));
   const kernels::mitc4::Material nitinol{48870.0, 0.3};
-  kernels::ShellSystem so = contact::make_shell(r.outer, nitinol),
-                       si = contact::make_shell(r.inner, nitinol);
+  kernels::ShellSystem so = verification::make_shell(r.outer, nitinol),
+                       si = verification::make_shell(r.inner, nitinol);
   contact::TubePairSystem pair(so, r.outer, si, r.inner, contact::TubePairOptions{});
   const contact::BroadPhaseOptions options = pair.options().broad;
   contact::TubePairSurfaces surfaces(r.outer, r.inner, false);
@@ -297,12 +297,12 @@ void BM_NewtonIterationContact(benchmark::State& state) {
 void BM_ContactDynamicStep(benchmark::State& state) {
   // The threads asked for, busy machine or not (solo mode would hide the scaling measured).
   exec::initialize({.threads = static_cast<int>(state.range(0)), .yield_to_neighbours = false});
-  contact::RobotPairMeshes m = contact::robot_c_meshes(ElementType::quad4, 32, 60, true);
+  verification::RobotPairMeshes m = verification::robot_c_meshes(ElementType::quad4, 32, 60, true);
   const kernels::mitc4::Material nitinol{48870.0, 0.3};
-  kernels::ShellSystem so = contact::make_shell(m.outer, nitinol),
-                       si = contact::make_shell(m.inner, nitinol);
-  contact::clamp_base(so, m.outer);
-  contact::clamp_base(si, m.inner);
+  kernels::ShellSystem so = verification::make_shell(m.outer, nitinol),
+                       si = verification::make_shell(m.inner, nitinol);
+  verification::clamp_base(so, m.outer);
+  verification::clamp_base(si, m.inner);
   contact::TubePairSystem pair(so, m.outer, si, m.inner, contact::TubePairOptions{});
   contact::TubePairStaticOptions assembly;
   assembly.load_steps = 1;

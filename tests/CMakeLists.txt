@@ -127,4 +127,4 @@ ctrfe_add_test(test_contact
                        contact/test_tube_pair.cpp contact/test_tube_pair_solvers.cpp
                        contact/test_tube_contact_mechanics.cpp contact/test_tube_pair_dynamics.cpp
                        contact/test_checked_device_contact.cpp
-               LIBS ctrfe_contact ctrfe_kernels)
+               LIBS ctrfe_contact ctrfe_kernels ctrfe_verification)

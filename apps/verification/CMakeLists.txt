@@ -13,6 +13,8 @@ add_library(ctrfe_verification
   cases/dynamics.cpp
   cases/shell_dynamics.cpp
   cases/contact.cpp
+  tube_pair_setup.cpp
+  tube_pair_dynamic_cases.cpp
 )
 target_include_directories(ctrfe_verification PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(ctrfe_verification PUBLIC ctrfe_kernels ctrfe_io ctrfe_contact

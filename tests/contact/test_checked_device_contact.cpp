@@ -11,8 +11,8 @@
 #include <cstddef>
 #include <vector>
 
+#include "apps/verification/tube_pair_setup.hpp"
 #include "contact/contact_rows.hpp"
-#include "contact/tube_pair_setup.hpp"
 #include "contact/tube_pair_system.hpp"
 #include "core/exec/execution_space.hpp"
 #include "core/exec/view.hpp"
@@ -23,18 +23,19 @@ namespace {
 
 namespace exec = ctrfe::exec;
 namespace contact = ctrfe::contact;
+namespace verification = ctrfe::verification;
 using Vector = contact::ContactRows::Vector;
 
 using ctrfe::test::device_random;
 using ctrfe::test::host_values;
 
 /// Everything the contact kernels compute on a straight pair in contact, copied to the host.
-std::vector<std::vector<double>> run_contact(const contact::StraightPairMeshes& m) {
+std::vector<std::vector<double>> run_contact(const verification::StraightPairMeshes& m) {
   const ctrfe::kernels::mitc4::Material material{50000.0, 0.3};
-  ctrfe::kernels::ShellSystem outer = contact::make_shell(m.outer, material);
-  ctrfe::kernels::ShellSystem inner = contact::make_shell(m.inner, material);
-  contact::clamp_base(outer, m.outer);
-  contact::clamp_base(inner, m.inner);
+  ctrfe::kernels::ShellSystem outer = verification::make_shell(m.outer, material);
+  ctrfe::kernels::ShellSystem inner = verification::make_shell(m.inner, material);
+  verification::clamp_base(outer, m.outer);
+  verification::clamp_base(inner, m.inner);
   contact::TubePairOptions options;
   options.eps_N = 1e-6;
   options.symmetric = true;
@@ -80,8 +81,8 @@ class CheckedDeviceContact : public exec::test::ExecStateTest {};
 
 TEST_F(CheckedDeviceContact, KernelsGiveTheHostMemoryResults) {
   exec::initialize(2);
-  const auto host = run_contact(contact::straight_pair_meshes(0.005, 1.65, 8));
-  const auto meshes = contact::straight_pair_meshes(0.005, 1.65, 8);
+  const auto host = run_contact(verification::straight_pair_meshes(0.005, 1.65, 8));
+  const auto meshes = verification::straight_pair_meshes(0.005, 1.65, 8);
   exec::initialize({.threads = 2, .checked_device = true});
   const auto checked = run_contact(meshes);
   exec::initialize(2);

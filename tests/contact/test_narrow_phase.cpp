@@ -308,7 +308,8 @@ void check_second_variation_fd(const Vec3& ys, const Face& face) {
       }
     }
   const int m = 3 * v.count;
-  const double asym = (v.hessian.topLeftCorner(m, m) - v.hessian.topLeftCorner(m, m).transpose()).norm();
+  const double asym =
+      (v.hessian.topLeftCorner(m, m) - v.hessian.topLeftCorner(m, m).transpose()).norm();
   std::printf("  g %+.2f: dxi rel %.1e, dn rel %.1e, Hessian rel %.1e, asymmetry %.1e\n", p.gap,
               std::sqrt(err_xi / ref_xi), std::sqrt(err_n / ref_n), std::sqrt(err_h / ref_h),
               asym / v.hessian.norm());

@@ -2,7 +2,7 @@
 // Contact mechanics of two nested MITC4 tubes (issue 5): frictionless axial sliding (no axial
 // resistance, no work done by the contact) and a contact patch test (uniform multipliers under a
 // uniform internal pressure, in equilibrium with the load). Small meshes of 8 around
-// (contact/tube_pair_setup.hpp, straight_pair_meshes).
+// (apps/verification/tube_pair_setup.hpp, straight_pair_meshes).
 //
 // Mesh set-up common to both: a straight outer tube (12.5 mm, 10 rings of elements of 1.25 mm)
 // with its rings turned by -pi/8, so that its bore's flats are centred at phi = k pi/4; a straight
@@ -30,13 +30,15 @@
 #include <utility>
 #include <vector>
 
-#include "contact/tube_pair_setup.hpp"
+#include "apps/verification/tube_pair_setup.hpp"
 #include "contact/tube_pair_static.hpp"
 #include "contact/tube_pair_system.hpp"
 #include "core/mesh/tube_mesh.hpp"
 #include "kernels/shell/shell_system.hpp"
 
 namespace ctrfe::contact {
+
+using namespace ctrfe::verification;  // the set-ups of apps/verification/tube_pair_*
 namespace {
 
 using kernels::ShellSystem;
@@ -53,7 +55,7 @@ struct Pair {
   mesh::ShellMesh mo, mi;
   ShellSystem so, si;
   double ri;
-  /// shift: the inner tube's base along the axis [mm] (contact/tube_pair_setup.hpp,
+  /// shift: the inner tube's base along the axis [mm] (apps/verification/tube_pair_setup.hpp,
   /// straight_pair_meshes).
   Pair(double clearance, double shift) : Pair(straight_pair_meshes(clearance, shift, kCirc)) {}
   explicit Pair(StraightPairMeshes m)

@@ -18,13 +18,15 @@
 #include <utility>
 #include <vector>
 
-#include "contact/tube_pair_setup.hpp"
+#include "apps/verification/tube_pair_setup.hpp"
 #include "contact/tube_pair_static.hpp"
 #include "contact/tube_pair_system.hpp"
 #include "core/mesh/tube_mesh.hpp"
 #include "kernels/shell/shell_system.hpp"
 
 namespace ctrfe::contact {
+
+using namespace ctrfe::verification;  // the set-ups of apps/verification/tube_pair_*
 namespace {
 
 using kernels::ShellSystem;
@@ -187,9 +189,10 @@ std::pair<double, double> contact_tangent_errors(bool geometric) {
   }
   const double rel = (Ffrozen - Kc).norm() / Kc.norm();
   const double rel_full = (Ffull - Kc).norm() / Kc.norm();
-  std::printf("contact tangent (geometric term %s) vs FD: frozen rows rel %.2e; full derivative "
-              "rel %.2e\n",
-              geometric ? "on" : "off", rel, rel_full);
+  std::printf(
+      "contact tangent (geometric term %s) vs FD: frozen rows rel %.2e; full derivative "
+      "rel %.2e\n",
+      geometric ? "on" : "off", rel, rel_full);
   EXPECT_LT((Kc - Kc.transpose()).norm(), 1e-14 * Kc.norm());
   return {rel, rel_full};
 }
@@ -211,7 +214,8 @@ TEST(TubePair, ContactTangentMatchesFiniteDifferencesOfTheContactResidual) {
 
 // ---------------------------------------------------------------------------------------------
 // Verification: a straight and a pre-curved tube, nested, clamped at the common base
-// (contact/tube_pair_setup.hpp builds and solves the pair; the suite's contact cases use it too).
+// (apps/verification/tube_pair_setup.hpp builds and solves the pair; the suite's contact cases use
+// it too).
 
 BentPairResult check_bent_pair(bool outer_curved, bool symmetric = false, bool geometric = false) {
   const double length = 40.0, bend_radius = 150.0, clearance = 0.005, wall = 0.2;
@@ -273,10 +277,11 @@ TEST(TubePair, SymmetricContactKeepsTheStiffnessWeightedCurvature) {
   const BentPairResult one = check_bent_pair(true);
   const BentPairResult two = check_bent_pair(true, true);
   ASSERT_TRUE(two.report.converged);
-  std::printf("  symmetric: %d bore nodes with a contact point, min gap %.3e mm, sum lambda %.4e N; "
-              "kappa %.7f vs one-pass %.7f (rel %+.2e)\n",
-              two.swapped_found, two.swapped_min_gap, two.swapped_total_lambda, two.kappa_measured,
-              one.kappa_measured, two.kappa_measured / one.kappa_measured - 1.0);
+  std::printf(
+      "  symmetric: %d bore nodes with a contact point, min gap %.3e mm, sum lambda %.4e N; "
+      "kappa %.7f vs one-pass %.7f (rel %+.2e)\n",
+      two.swapped_found, two.swapped_min_gap, two.swapped_total_lambda, two.kappa_measured,
+      one.kappa_measured, two.kappa_measured / one.kappa_measured - 1.0);
   EXPECT_GT(two.swapped_found, 0);
   EXPECT_GT(two.swapped_min_gap, 0.0);
   EXPECT_NEAR(two.kappa_measured / one.kappa_measured, 1.0, 1e-3);
@@ -293,10 +298,11 @@ TEST(TubePair, GeometricStiffnessGivesTheSameSolution) {
   const BentPairResult first = check_bent_pair(false);
   const BentPairResult exact = check_bent_pair(false, false, true);
   ASSERT_TRUE(exact.report.converged);
-  std::printf("  inner curved: Newton %ld (first-order tangent) vs %ld (with the geometric term); "
-              "kappa rel %+.2e\n",
-              first.report.iterations, exact.report.iterations,
-              exact.kappa_measured / first.kappa_measured - 1.0);
+  std::printf(
+      "  inner curved: Newton %ld (first-order tangent) vs %ld (with the geometric term); "
+      "kappa rel %+.2e\n",
+      first.report.iterations, exact.report.iterations,
+      exact.kappa_measured / first.kappa_measured - 1.0);
   for (const BentPairResult* r : {&first, &exact}) {
     std::printf("    last step's residuals:");
     for (double x : r->report.last_residuals) std::printf(" %.1e", x);

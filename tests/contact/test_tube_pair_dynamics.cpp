@@ -1,10 +1,11 @@
 // SPDX-License-Identifier: MIT
 // Two nested tubes in contact in the time integrators (issue 5, contact/tube_pair_dynamics.hpp):
 // the contact damping of eq. (14) and the regularised friction at a prescribed relative velocity
-// against their formulas written out (not through contact_laws), their tangents against finite differences; a free-free
-// collision that conserves linear momentum and is made inelastic by the damping; and an inner
-// tube dragged along a straight outer one against friction, whose base reaction is mu times the
-// normal force. The set-ups are contact/tube_pair_dynamic_cases.hpp's (shared with `ctrfe verify`).
+// against their formulas written out (not through contact_laws), their tangents against finite
+// differences; a free-free collision that conserves linear momentum and is made inelastic by the
+// damping; and an inner tube dragged along a straight outer one against friction, whose base
+// reaction is mu times the normal force. The set-ups are
+// apps/verification/tube_pair_dynamic_cases.hpp's (shared with `ctrfe verify`).
 
 #include <gtest/gtest.h>
 
@@ -12,9 +13,11 @@
 #include <cmath>
 #include <cstdio>
 
-#include "contact/tube_pair_dynamic_cases.hpp"
+#include "apps/verification/tube_pair_dynamic_cases.hpp"
 
 namespace ctrfe::contact {
+
+using namespace ctrfe::verification;  // the set-ups of apps/verification/tube_pair_*
 namespace {
 
 // 1. Eq. (14) and the friction law at a prescribed relative velocity. The inner tube pressed
@@ -38,9 +41,10 @@ TEST(TubePairDynamics, DissipationIsEquation14PlusCoulombAtAPrescribedVelocity) 
       "(%.6e, %.6e, %.6e), on the outer (%.6e, %.6e, %.6e)\n",
       r.found, r.damped, r.on_inner.x(), r.on_inner.y(), r.on_inner.z(), r.expected.x(),
       r.expected.y(), r.expected.z(), r.on_outer.x(), r.on_outer.y(), r.on_outer.z());
-  std::printf("  damping tangent: |C x - FD| / |C x| = %.2e, |assembled - applied| %.2e, blocks "
-              "%.2e\n",
-              r.tangent_error, r.assembled_error, r.block_error);
+  std::printf(
+      "  damping tangent: |C x - FD| / |C x| = %.2e, |assembled - applied| %.2e, blocks "
+      "%.2e\n",
+      r.tangent_error, r.assembled_error, r.block_error);
   EXPECT_GE(r.found, 20);
   EXPECT_GE(r.damped, 4);
   EXPECT_LE((r.on_inner - r.expected).norm(), 1e-12 * r.expected.norm());
@@ -114,10 +118,11 @@ TEST(TubePairDynamics, DraggedInnerTubeFeelsMuTimesTheNormalForce) {
     const double ratio = s.base_pull / (spec.friction * s.normal_force);
     worst_ratio = std::max(worst_ratio, std::abs(ratio - 1.0));
     worst_balance = std::max(worst_balance, std::abs(s.base_pull - s.friction_z));
-    std::printf("  t %.3f: R_z %.5f N, mu N %.5f N (N %.4f), R_z / (mu N) %.5f, R_z - friction "
-                "%+.2e N, Newton %d, min gap %.2e mm\n",
-                s.time, s.base_pull, spec.friction * s.normal_force, s.normal_force, ratio,
-                s.base_pull - s.friction_z, s.newton, s.min_gap);
+    std::printf(
+        "  t %.3f: R_z %.5f N, mu N %.5f N (N %.4f), R_z / (mu N) %.5f, R_z - friction "
+        "%+.2e N, Newton %d, min gap %.2e mm\n",
+        s.time, s.base_pull, spec.friction * s.normal_force, s.normal_force, ratio,
+        s.base_pull - s.friction_z, s.newton, s.min_gap);
   }
   std::printf("  %zu sliding steps, cuts %ld, Newton %ld\n", r.sliding.size(), r.report.cuts,
               r.report.newton_iterations);
@@ -151,15 +156,16 @@ TEST(TubePairDynamics, DraggedOutOfTheBoreTheLostContactIsReported) {
   for (const DragSample& s : r.sliding) {
     if (s.unprojected > 0) ++unprojected_steps;
     if (s.lost > 0)
-      std::printf("  t %.3f: %d contact points lost (largest lambda %.4f N, inner node %d), %d "
-                  "unprojected; min gap %.2e mm, Newton %d\n",
-                  s.time, s.lost, s.max_lost_lambda, s.lost_node, s.unprojected, s.min_gap,
-                  s.newton);
+      std::printf(
+          "  t %.3f: %d contact points lost (largest lambda %.4f N, inner node %d), %d "
+          "unprojected; min gap %.2e mm, Newton %d\n",
+          s.time, s.lost, s.max_lost_lambda, s.lost_node, s.unprojected, s.min_gap, s.newton);
     if (s.lost >= 8 && (!exit || s.max_lost_lambda > exit->max_lost_lambda)) exit = &s;
   }
-  std::printf("  exit expected at t = %.3f s (bore end z %.3f, ring at %.3f); %d steps with "
-              "unprojected nodes; cuts %ld\n",
-              t_exit, r.bore_end, r.tip_start, unprojected_steps, r.report.cuts);
+  std::printf(
+      "  exit expected at t = %.3f s (bore end z %.3f, ring at %.3f); %d steps with "
+      "unprojected nodes; cuts %ld\n",
+      t_exit, r.bore_end, r.tip_start, unprojected_steps, r.report.cuts);
   ASSERT_NE(exit, nullptr);
   EXPECT_GT(exit->max_lost_lambda, 1e-2);
   EXPECT_NE(std::find(r.tip_ring.begin(), r.tip_ring.end(), exit->lost_node), r.tip_ring.end());

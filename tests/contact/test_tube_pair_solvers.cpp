@@ -3,7 +3,7 @@
 // function (docs/contact.md, "Solvers: condensed, saddle point, penalty"), on a small version of
 // the verification problem of tests/contact/test_tube_pair.cpp: a straight inner tube in a
 // pre-curved outer one, 10 mm of overlap (8 + 9 MITC4 rings of 16), clamped at the common base.
-// The set-up uses that test's helpers (contact/tube_pair_setup.hpp) on a smaller pair.
+// The set-up uses that test's helpers (apps/verification/tube_pair_setup.hpp) on a smaller pair.
 
 #include <gtest/gtest.h>
 
@@ -15,7 +15,7 @@
 #include <numbers>
 #include <vector>
 
-#include "contact/tube_pair_setup.hpp"
+#include "apps/verification/tube_pair_setup.hpp"
 #include "contact/tube_pair_static.hpp"
 #include "contact/tube_pair_system.hpp"
 #include "core/mesh/tube_mesh.hpp"
@@ -23,6 +23,8 @@
 #include "kernels/shell/shell_system.hpp"
 
 namespace ctrfe::contact {
+
+using namespace ctrfe::verification;  // the set-ups of apps/verification/tube_pair_*
 namespace {
 
 using kernels::ShellSystem;

@@ -2,10 +2,10 @@
 /// @file contact.cpp
 /// Tube-tube contact (contact/, docs/contact.md, issue 5) against beam theory and against a second
 /// method: two nested tubes, one pre-curved, clamped at a common base, settling to the stiffness-
-/// weighted curvature without penetration (the problem of contact/tube_pair_setup.hpp, which the
-/// tests in tests/contact/test_tube_pair.cpp solve too); and the FCL broad phase's candidate pairs
-/// against the brute-force search on robot C's meshes; contact in the dynamics (eq. (14) damping
-/// and Coulomb friction at a prescribed velocity, a free collision, a dragged tube).
+/// weighted curvature without penetration (the problem of apps/verification/tube_pair_setup.hpp,
+/// which the tests in tests/contact/test_tube_pair.cpp solve too); and the FCL broad phase's
+/// candidate pairs against the brute-force search on robot C's meshes; contact in the dynamics (eq.
+/// (14) damping and Coulomb friction at a prescribed velocity, a free collision, a dragged tube).
 
 #include <Eigen/Core>
 #include <algorithm>
@@ -17,10 +17,10 @@
 
 #include "apps/verification/cases/contact_cases.hpp"
 #include "apps/verification/mesh_label.hpp"
+#include "apps/verification/tube_pair_dynamic_cases.hpp"
+#include "apps/verification/tube_pair_setup.hpp"
 #include "contact/broad_phase.hpp"
 #include "contact/contact_surface.hpp"
-#include "contact/tube_pair_dynamic_cases.hpp"
-#include "contact/tube_pair_setup.hpp"
 
 namespace ctrfe::verification {
 
@@ -34,11 +34,11 @@ std::string thousands(std::size_t n) {
 }  // namespace
 
 /// A straight tube and a pre-curved one (radius bend_radius, default 150 mm), nested, both clamped
-/// at the base (contact::solve_bent_pair: outer mid radius 1.22, wall 0.22; inner wall 0.2, its
-/// outside `clearance` (default 0.005 mm) below the faceted bore's flats; inner length 40 mm, outer
-/// 42.5; MITC4, E 50,000, nu 0.3; frictionless contact by the constraint function method with the
-/// local multipliers, eps_N (default 1e-5 N mm); the curved tube released from the straight state
-/// in load_steps (default 2) steps). curved = "outer" or "inner" picks the pre-curved tube;
+/// at the base (verification::solve_bent_pair: outer mid radius 1.22, wall 0.22; inner wall 0.2,
+/// its outside `clearance` (default 0.005 mm) below the faceted bore's flats; inner length 40 mm,
+/// outer 42.5; MITC4, E 50,000, nu 0.3; frictionless contact by the constraint function method with
+/// the local multipliers, eps_N (default 1e-5 N mm); the curved tube released from the straight
+/// state in load_steps (default 2) steps). curved = "outer" or "inner" picks the pre-curved tube;
 /// symmetric = 1 adds the swapped pass (the bore's nodes against the inner tube's faces).
 /// meshes: cells around (16: the set-up's clearance and ring placement are made for it). Rows:
 /// - the inner tube's curvature over its middle half (Kasa circle through the ring centroids)
@@ -52,7 +52,7 @@ std::vector<Row> tube_pair_curvature(const CaseInput& in) {
   const std::string curved = in.string("curved", "outer");
   if (curved != "outer" && curved != "inner")
     throw std::invalid_argument("curved must be \"outer\" or \"inner\" (got \"" + curved + "\")");
-  contact::BentPairSpec spec;
+  verification::BentPairSpec spec;
   spec.outer_curved = curved == "outer";
   spec.length = in.number("length", spec.length);
   spec.bend_radius = in.number("bend_radius", spec.bend_radius);
@@ -64,7 +64,7 @@ std::vector<Row> tube_pair_curvature(const CaseInput& in) {
   std::vector<Row> rows;
   for (std::size_t i = 0; i < in.meshes.size(); ++i) {
     spec.n_circ = in.meshes[i];
-    const contact::BentPairResult r = contact::solve_bent_pair(spec);
+    const verification::BentPairResult r = verification::solve_bent_pair(spec);
     const contact::TubePairStaticReport& rep = r.report;
     if (!rep.converged)
       throw std::runtime_error("tube_pair_curvature " + std::to_string(spec.n_circ) +
@@ -128,11 +128,11 @@ std::size_t symmetric_difference(const std::vector<contact::CandidatePair>& a,
 /// The broad phase (contact::BroadPhase: FCL 0.7 dynamic AABB trees, one sphere per contactor node,
 /// one box per target face, the exact candidate predicate on FCL's overlaps) against the brute-
 /// force test of every (node, face) pair with the same predicate, on robot C's nested tubes
-/// (contact::robot_c_meshes: outer 1.22 / 0.22 on a 150 mm arc of radius 93, inner 0.875 / 0.44
-/// with 18 mm straight before the same arc, radial clearance 0.015 mm), inner outside against the
-/// outer bore, search radius 0.1 mm and face margin 0.01 mm (TubePairSystem's defaults). meshes:
-/// cells around, along_per_around (default 7.5 for mitc4: 16 x 120, the paper-sized pair; 5 for
-/// mitc6) gives the arc's cells. Rows per mesh: at the meshes' placement (the trees built), and
+/// (verification::robot_c_meshes: outer 1.22 / 0.22 on a 150 mm arc of radius 93, inner 0.875 /
+/// 0.44 with 18 mm straight before the same arc, radial clearance 0.015 mm), inner outside against
+/// the outer bore, search radius 0.1 mm and face margin 0.01 mm (TubePairSystem's defaults).
+/// meshes: cells around, along_per_around (default 7.5 for mitc4: 16 x 120, the paper-sized pair; 5
+/// for mitc6) gives the arc's cells. Rows per mesh: at the meshes' placement (the trees built), and
 /// after moving the inner tube by (shift, shift / 2, 0) (default shift 0.01 mm; update(): objects
 /// moved, trees refitted), the pairs in one list and not in the other, over the brute-force count.
 /// Both searches apply one predicate to the same doubles, so the lists must be equal: a tolerance
@@ -149,7 +149,7 @@ std::vector<Row> contact_broad_phase(const CaseInput& in) {
   std::vector<Row> rows;
   for (std::size_t i = 0; i < in.meshes.size(); ++i) {
     const int around = in.meshes[i], along = std::max(1, int(per_around * around + 0.5));
-    const contact::RobotPairMeshes m = contact::robot_c_meshes(type, around, along);
+    const verification::RobotPairMeshes m = verification::robot_c_meshes(type, around, along);
     contact::TubePairSurfaces surfaces(m.outer, m.inner, false);
     contact::BroadPhase fcl(surfaces.inner_outside, surfaces.outer_bore, options);
     const std::string mesh_base = std::to_string(around) + " around x " + std::to_string(along) +
@@ -176,9 +176,10 @@ std::vector<Row> contact_broad_phase(const CaseInput& in) {
   return rows;
 }
 
-/// Contact in the dynamics (contact/tube_pair_dynamic_cases.hpp, contact::TubePairDynamics) on
-/// the straight pair of 8 around (meshes: cells around). check = "dissipation", "collision" or
-/// "friction"; one tolerance per mesh, applied to every row of the check:
+/// Contact in the dynamics (apps/verification/tube_pair_dynamic_cases.hpp,
+/// contact::TubePairDynamics) on the straight pair of 8 around (meshes: cells around). check =
+/// "dissipation", "collision" or "friction"; one tolerance per mesh, applied to every row of the
+/// check:
 /// - dissipation: the dissipative forces on the inner and on the outer tube at a prescribed
 ///   relative velocity V against eq. (14) + Coulomb's law summed over the contact points (relative
 ///   difference), and the damping tangent against central differences of the force;
@@ -191,72 +192,69 @@ std::vector<Row> contact_broad_phase(const CaseInput& in) {
 std::vector<Row> contact_dynamics(const CaseInput& in) {
   const std::string check = in.string("check", "dissipation");
   if (check != "dissipation" && check != "collision" && check != "friction")
-    throw std::invalid_argument("check must be \"dissipation\", \"collision\" or \"friction\" (got \"" +
-                                check + "\")");
+    throw std::invalid_argument(
+        "check must be \"dissipation\", \"collision\" or \"friction\" (got \"" + check + "\")");
   std::vector<Row> rows;
   for (std::size_t i = 0; i < in.meshes.size(); ++i) {
     const int around = in.meshes[i];
     const double tol = in.tolerances[i];
     const std::string mesh = std::to_string(around) + " around, straight pair";
     if (check == "dissipation") {
-      contact::DissipationSpec spec;
+      verification::DissipationSpec spec;
       spec.n_circ = around;
-      const contact::DissipationResult r = contact::check_dissipation(spec);
-      const std::string source = std::to_string(r.found) + " contact points (" +
-                                 std::to_string(r.damped) +
-                                 " damped): eq. (14) F = C_N v_N + C_T v_T + mu lambda v_T / |v_T|_eps";
-      rows.push_back(compare_to_zero(in.label, in.element, mesh,
-                                     "dissipative force on the inner tube - eq. (14) + Coulomb, / |F|",
-                                     (r.on_inner - r.expected).norm(), r.expected.norm(), tol,
-                                     source));
-      rows.push_back(compare_to_zero(in.label, in.element, mesh,
-                                     "dissipative force on the outer tube + eq. (14) + Coulomb, / |F|",
-                                     (r.on_outer + r.expected).norm(), r.expected.norm(), tol,
-                                     "the target faces get -F (weights sum to -1)"));
-      rows.push_back(compare_to_zero(in.label, in.element, mesh,
-                                     "damping tangent C x - central difference of d(v), / |C x|",
-                                     r.tangent_error, 1.0, tol,
-                                     "finite differences, h = 1e-6 |V|"));
+      const verification::DissipationResult r = verification::check_dissipation(spec);
+      const std::string source =
+          std::to_string(r.found) + " contact points (" + std::to_string(r.damped) +
+          " damped): eq. (14) F = C_N v_N + C_T v_T + mu lambda v_T / |v_T|_eps";
+      rows.push_back(
+          compare_to_zero(in.label, in.element, mesh,
+                          "dissipative force on the inner tube - eq. (14) + Coulomb, / |F|",
+                          (r.on_inner - r.expected).norm(), r.expected.norm(), tol, source));
+      rows.push_back(
+          compare_to_zero(in.label, in.element, mesh,
+                          "dissipative force on the outer tube + eq. (14) + Coulomb, / |F|",
+                          (r.on_outer + r.expected).norm(), r.expected.norm(), tol,
+                          "the target faces get -F (weights sum to -1)"));
+      rows.push_back(compare_to_zero(
+          in.label, in.element, mesh, "damping tangent C x - central difference of d(v), / |C x|",
+          r.tangent_error, 1.0, tol, "finite differences, h = 1e-6 |V|"));
     } else if (check == "collision") {
-      contact::CollisionSpec spec;
+      verification::CollisionSpec spec;
       spec.n_circ = around;
-      const contact::CollisionResult elastic = contact::free_collision(spec);
+      const verification::CollisionResult elastic = verification::free_collision(spec);
       spec.damping = in.number("damping", 1e-4);
-      const contact::CollisionResult damped = contact::free_collision(spec);
-      for (const contact::CollisionResult* c : {&elastic, &damped}) {
+      const verification::CollisionResult damped = verification::free_collision(spec);
+      for (const verification::CollisionResult* c : {&elastic, &damped}) {
         if (!c->report.completed)
           throw std::runtime_error("contact_dynamics collision: " + c->report.message);
         const std::string run = c == &elastic ? "undamped" : "damped";
-        rows.push_back(compare_to_zero(in.label, in.element, mesh,
-                                       "linear momentum drift |P - P0| / |P0|, " + run,
-                                       c->max_momentum_error, 1.0, tol,
-                                       "conservation of momentum (internal contact forces)"));
+        rows.push_back(compare_to_zero(
+            in.label, in.element, mesh, "linear momentum drift |P - P0| / |P0|, " + run,
+            c->max_momentum_error, 1.0, tol, "conservation of momentum (internal contact forces)"));
         rows.push_back(compare_to_zero(in.label, in.element, mesh,
                                        "penetration max(0, -min g) / clearance, " + run,
                                        std::max(0.0, -c->min_gap), spec.clearance, tol,
                                        "the constraint function admits only g > 0"));
       }
-      rows.push_back(compare_to_zero(in.label, in.element, mesh,
-                                     "relative velocity after the damped collision / v0",
-                                     damped.relative_velocity_end, spec.v0,
-                                     in.number("inelastic_tolerance", 0.05),
-                                     "inelastic: the tubes move together (undamped: " +
-                                         std::to_string(elastic.relative_velocity_end / spec.v0) +
-                                         " v0)"));
+      rows.push_back(compare_to_zero(
+          in.label, in.element, mesh, "relative velocity after the damped collision / v0",
+          damped.relative_velocity_end, spec.v0, in.number("inelastic_tolerance", 0.05),
+          "inelastic: the tubes move together (undamped: " +
+              std::to_string(elastic.relative_velocity_end / spec.v0) + " v0)"));
       rows.push_back(compare(in.label, in.element, mesh,
                              "energy lost in the damped collision [N mm]",
                              damped.energy0 - damped.energy_end, damped.damping_work,
                              in.number("energy_tolerance", 1e-2),
                              "the damping's work (energy balance KE + U + barrier)"));
     } else {
-      contact::DragSpec spec;
+      verification::DragSpec spec;
       spec.n_circ = around;
       spec.friction = in.number("friction", spec.friction);
-      const contact::DragResult r = contact::drag_against_friction(spec);
+      const verification::DragResult r = verification::drag_against_friction(spec);
       if (!r.report.completed || r.sliding.empty())
         throw std::runtime_error("contact_dynamics friction: " + r.report.message);
-      const contact::DragSample* worst = &r.sliding.front();
-      for (const contact::DragSample& s : r.sliding)
+      const verification::DragSample* worst = &r.sliding.front();
+      for (const verification::DragSample& s : r.sliding)
         if (std::abs(s.base_pull / s.normal_force - spec.friction) >
             std::abs(worst->base_pull / worst->normal_force - spec.friction))
           worst = &s;

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-#include "contact/tube_pair_dynamic_cases.hpp"
+#include "apps/verification/tube_pair_dynamic_cases.hpp"
 
 #include <Eigen/Sparse>
 #include <algorithm>
@@ -9,8 +9,8 @@
 #include <stdexcept>
 #include <utility>
 
+#include "apps/verification/tube_pair_setup.hpp"
 #include "contact/tube_pair_dynamics.hpp"
-#include "contact/tube_pair_setup.hpp"
 #include "contact/tube_pair_static.hpp"
 #include "core/dynamics/schemes.hpp"
 #include "core/exec/execution_space.hpp"
@@ -18,7 +18,9 @@
 #include "kernels/shell/shell_dynamics.hpp"
 #include "kernels/shell/shell_mass.hpp"
 
-namespace ctrfe::contact {
+namespace ctrfe::verification {
+
+using namespace ctrfe::contact;  // the library these set-ups exercise
 
 namespace {
 
@@ -96,7 +98,6 @@ double max_abs(const Vector& x) {
   for (std::size_t k = 0; k < x.size(); ++k) m = std::max(m, std::abs(x(k)));
   return m;
 }
-
 
 }  // namespace
 
@@ -267,8 +268,8 @@ DragResult drag_against_friction(const DragSpec& spec) {
   const double V = spec.speed, t0 = spec.t_start, pi = std::numbers::pi;
   p.dyn_i.prescribe(base, [=](double t) {
     kernels::RigidMotion m;
-    const double s = t < t0 ? V * (0.5 * t - t0 / (2.0 * pi) * std::sin(pi * t / t0))
-                            : V * (t - 0.5 * t0);
+    const double s =
+        t < t0 ? V * (0.5 * t - t0 / (2.0 * pi) * std::sin(pi * t / t0)) : V * (t - 0.5 * t0);
     m.shift = Vec3(0.0, 0.0, s);
     return m;
   });
@@ -289,7 +290,8 @@ DragResult drag_against_friction(const DragSpec& spec) {
       if (c.role != 0 || !c.found || p.si.is_fixed(5 * static_cast<std::size_t>(c.node))) continue;
       s.normal_force += c.lambda;
       const Vec3 vt = Vec3(0, 0, V) - c.normal.z() * V * c.normal;
-      s.friction_z += spec.friction * c.lambda * vt.z() / std::hypot(vt.norm(), spec.friction_velocity);
+      s.friction_z +=
+          spec.friction * c.lambda * vt.z() / std::hypot(vt.norm(), spec.friction_velocity);
     }
     s.min_gap = p.pair.summary(0.0).min_gap;
     const ContactChanges& ch = p.system.last_changes();
@@ -307,4 +309,4 @@ DragResult drag_against_friction(const DragSpec& spec) {
   return r;
 }
 
-}  // namespace ctrfe::contact
+}  // namespace ctrfe::verification

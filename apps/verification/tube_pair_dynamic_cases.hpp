@@ -12,7 +12,7 @@
 
 #include "core/dynamics/time_integrator.hpp"
 
-namespace ctrfe::contact {
+namespace ctrfe::verification {
 
 /// Eq. (14) and the friction law at a prescribed relative velocity: the inner tube pressed
 /// against the bore by a lateral dead load F at its tip (both bases clamped, static solve), its
@@ -20,8 +20,8 @@ namespace ctrfe::contact {
 /// relative velocity is V.
 struct DissipationSpec {
   int n_circ = 8;
-  double clearance = 0.005, shift = 1.65;  ///< [mm]
-  double force = 2.0;                      ///< F [N]
+  double clearance = 0.005, shift = 1.65;                 ///< [mm]
+  double force = 2.0;                                     ///< F [N]
   double damping_normal = 2.0, damping_tangential = 0.5;  ///< C_N, C_T [N s/mm]
   double damping_distance = 1e-3;                         ///< [mm]
   double friction = 0.3, friction_velocity = 1e-3;        ///< mu, eps_T [mm/s]
@@ -52,16 +52,16 @@ DissipationResult check_dissipation(const DissipationSpec& spec);
 struct CollisionSpec {
   int n_circ = 8;
   double clearance = 0.005, shift = 1.25;
-  double v0 = 30.0;      ///< [mm/s]
-  double damping = 0.0;  ///< C_N = C_T [N s/mm]
-  double eps_N = 1e-8;   ///< [N mm]
+  double v0 = 30.0;                ///< [mm/s]
+  double damping = 0.0;            ///< C_N = C_T [N s/mm]
+  double eps_N = 1e-8;             ///< [N mm]
   double dt = 1e-5, t_end = 4e-4;  ///< [s]
 };
 struct CollisionResult {
-  double momentum0 = 0.0;           ///< |P0| [t mm/s]
-  double max_momentum_error = 0.0;  ///< max over steps |P - P0| / |P0|
-  double min_gap = 1.0;             ///< over steps and contact points [mm]
-  double relative_velocity_end = 0.0;  ///< x velocity of the inner's centre minus the outer's
+  double momentum0 = 0.0;                  ///< |P0| [t mm/s]
+  double max_momentum_error = 0.0;         ///< max over steps |P - P0| / |P0|
+  double min_gap = 1.0;                    ///< over steps and contact points [mm]
+  double relative_velocity_end = 0.0;      ///< x velocity of the inner's centre minus the outer's
   double energy0 = 0.0, energy_end = 0.0;  ///< KE + U + the barrier's [N mm]
   double damping_work = 0.0;
   dynamics::DynamicReport report;
@@ -74,14 +74,14 @@ CollisionResult free_collision(const CollisionSpec& spec);
 struct DragSpec {
   int n_circ = 8;
   double clearance = 0.005, shift = 1.65;
-  double force = 2.0, speed = 1.0;       ///< F [N], V [mm/s]
-  double t_start = 0.05, t_end = 0.25;   ///< [s]
+  double force = 2.0, speed = 1.0;      ///< F [N], V [mm/s]
+  double t_start = 0.05, t_end = 0.25;  ///< [s]
   double friction = 0.2, friction_velocity = 1e-3;
   double dt = 0.01;
 };
 struct DragSample {
   double time = 0.0;
-  double base_pull = 0.0;  ///< R_z: the inner shell's internal force at its base ring, z [N]
+  double base_pull = 0.0;     ///< R_z: the inner shell's internal force at its base ring, z [N]
   double normal_force = 0.0;  ///< N = sum lambda over the free contactor nodes [N]
   double friction_z = 0.0;    ///< sum mu lambda v_T,z / sqrt(|v_T|^2 + eps_T^2), v = V z [N]
   double min_gap = 0.0;
@@ -101,4 +101,4 @@ struct DragResult {
 };
 DragResult drag_against_friction(const DragSpec& spec);
 
-}  // namespace ctrfe::contact
+}  // namespace ctrfe::verification

@@ -16,7 +16,7 @@
 #include "core/mesh/tube_mesh.hpp"
 #include "kernels/shell/shell_system.hpp"
 
-namespace ctrfe::contact {
+namespace ctrfe::verification {
 
 /// A quad4 (MITC4) tube of one segment: straight (bend_radius <= 0) or one arc of bend_radius,
 /// n_circ cells around, n_axial along.
@@ -98,17 +98,17 @@ struct BentPairSpec {
   kernels::mitc4::Material material{50000.0, 0.3};
   double eps_N = 1e-5;  ///< lambda ~ 6 N at the tip -> g ~ 2e-6 mm
   int load_steps = 2;
-  bool symmetric = false;  ///< TubePairOptions::symmetric (two-pass contact)
+  bool symmetric = false;            ///< TubePairOptions::symmetric (two-pass contact)
   bool geometric_stiffness = false;  ///< TubePairOptions::geometric_stiffness
 };
 
 struct BentPairResult {
   /// The Kasa circle's curvature through the inner rings' centroids, s in [L/4, 3L/4] [1/mm].
   double kappa_measured = 0.0;
-  double kappa_beam = 0.0;                  ///< (EI_o k_o + EI_i k_i) / (EI_o + EI_i)
-  double inner_wall = 0.0;                  ///< [mm]
-  int outer_along = 0, inner_along = 0;     ///< cells along
-  std::size_t dofs = 0;                     ///< both shells
+  double kappa_beam = 0.0;               ///< (EI_o k_o + EI_i k_i) / (EI_o + EI_i)
+  double inner_wall = 0.0;               ///< [mm]
+  int outer_along = 0, inner_along = 0;  ///< cells along
+  std::size_t dofs = 0;                  ///< both shells
   int inner_nodes = 0;
   int lost_off_base = 0, lost_on_base = 0;  ///< inner nodes without a contact point
   int carrying = 0;                         ///< found nodes with lambda > 1e-3 max lambda
@@ -117,11 +117,11 @@ struct BentPairResult {
   /// smallest gap [mm] (+inf: none) and the sum of their multipliers [N].
   int swapped_found = 0;
   double swapped_min_gap = 0.0, swapped_total_lambda = 0.0;
-  TubePairStaticReport report;
+  contact::TubePairStaticReport report;
 };
 
 /// Builds and solves the pair (solve_tube_pair_static with the local multipliers, r_s = 0.1 mm);
 /// the result whether or not Newton converged (report.converged).
 BentPairResult solve_bent_pair(const BentPairSpec& spec);
 
-}  // namespace ctrfe::contact
+}  // namespace ctrfe::verification

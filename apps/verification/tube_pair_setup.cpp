@@ -2,7 +2,7 @@
 /// @file tube_pair_setup.cpp
 /// The nested-tube verification problem of tube_pair_setup.hpp.
 
-#include "contact/tube_pair_setup.hpp"
+#include "apps/verification/tube_pair_setup.hpp"
 
 #include <Eigen/Dense>
 #include <Eigen/Geometry>
@@ -14,7 +14,9 @@
 
 #include "contact/tube_pair_system.hpp"
 
-namespace ctrfe::contact {
+namespace ctrfe::verification {
+
+using namespace ctrfe::contact;  // the library these set-ups exercise
 
 using kernels::ShellSystem;
 using Vec3 = Eigen::Vector3d;
@@ -106,7 +108,8 @@ RobotPairMeshes robot_c_meshes(mesh::ElementType type, int n_circ, int n_arc, bo
   r.outer = tube(1.22, 0.22, {{SegmentKind::curved, 150.0, 93.0}}, {n_arc});
   const std::vector<Segment> inner_segments{{SegmentKind::straight, 18.0, 0.0},
                                             {SegmentKind::curved, 150.0, 93.0}};
-  r.inner = tube(0.875, 0.44, inner_segments, {n_arc * 18 / 150 + 1, n_arc + (facing_flats ? 1 : 0)});
+  r.inner =
+      tube(0.875, 0.44, inner_segments, {n_arc * 18 / 150 + 1, n_arc + (facing_flats ? 1 : 0)});
   if (facing_flats) turn_rings(r.inner, inner_segments, 0.875, std::numbers::pi / n_circ);
   for (std::size_t i = 0; i < r.inner.nodes(); ++i) r.inner.x(i, 2) -= 18.0;
   return r;
@@ -216,4 +219,4 @@ BentPairResult solve_bent_pair(const BentPairSpec& spec) {
   return out;
 }
 
-}  // namespace ctrfe::contact
+}  // namespace ctrfe::verification
