@@ -1,4 +1,5 @@
 # SPDX-License-Identifier: MIT
+add_subdirectory(drivers)
 add_subdirectory(verification)
 add_executable(ctrfe
   main.cpp
@@ -9,7 +10,8 @@ add_executable(ctrfe
   exit_status.cpp
   interrupt.cpp
 )
-target_link_libraries(ctrfe PRIVATE ctrfe_verification ctrfe_io ctrfe_core CLI11::CLI11 ctrfe_warnings)
+target_link_libraries(ctrfe PRIVATE ctrfe_drivers ctrfe_verification ctrfe_io ctrfe_core CLI11::CLI11
+                                    ctrfe_warnings)
 # The plotter script and the interpreter that has matplotlib and h5py; the script is looked up
 # beside the executable first (build tree), then in the source tree.
 configure_file(plot_twist.py ${CMAKE_CURRENT_BINARY_DIR}/plot_twist.py COPYONLY)

@@ -21,7 +21,7 @@
 #include "core/exec/execution_space.hpp"
 #include "core/exec/profiling.hpp"
 #include "core/kinematic/branch_tracer.hpp"
-#include "core/kinematic/kinematic_solver.hpp"
+#include "apps/drivers/kinematic_run.hpp"
 #include "core/kinematic/two_tube_scalar.hpp"
 #include "core/model/run_estimate.hpp"
 #include "io/input_file.hpp"
@@ -29,7 +29,7 @@
 #include "io/safe_output.hpp"
 #include "io/verification_scene.hpp"
 #include "io/xdmf_writer.hpp"
-#include "kernels/shell/shell_run.hpp"
+#include "apps/drivers/shell_run.hpp"
 
 namespace ctrfe::app {
 
@@ -85,7 +85,7 @@ void print_sweeps(const RunResult& r) {
 /// so far.
 class ShellProgressPrinter {
  public:
-  void operator()(const kernels::ShellProgress& p) {
+  void operator()(const drivers::ShellProgress& p) {
     const double eta = eta_(p.time, p.end_time, p.elapsed_s);
     const bool last = p.time >= p.end_time - 1e-12;
     if (p.step > 0 && !last && p.elapsed_s - last_print_ < 1.0) return;
@@ -176,12 +176,12 @@ void refuse_shell_only_options(const RunOptions& o, const Scene& scene) {
 std::optional<RunResult> run_shell_fidelity(const RunOptions& o, const Scene& scene,
                                             const RunOutputs& out) {
   const std::string& checkpoint = out.checkpoint;
-  kernels::ShellRunControl control;
+  drivers::ShellRunControl control;
   control.progress = ShellProgressPrinter{};
   // A checkpoint at every --checkpoint-every seconds (0: none), and always where the run stops
   // early (--stop-after, or a signal), so that --resume can go on from there.
   control.checkpoint_every_s = o.checkpoint_every_s > 0.0 ? o.checkpoint_every_s : 1e300;
-  control.checkpoint = [&checkpoint](const kernels::ShellCheckpoint& c) {
+  control.checkpoint = [&checkpoint](const drivers::ShellCheckpoint& c) {
     if (const auto where = first_non_finite(c.partial))
       throw ModelFailure("the run produced a non-finite value at " + *where + " (t " +
                          std::to_string(c.time) + " s); no checkpoint written");
@@ -189,7 +189,7 @@ std::optional<RunResult> run_shell_fidelity(const RunOptions& o, const Scene& sc
     std::fprintf(stderr, "[shell] checkpoint at t %.4f s: %s\n", c.time, checkpoint.c_str());
   };
   control.cancelled = [] { return interrupt_signal() != 0; };
-  kernels::ShellCheckpoint from;
+  drivers::ShellCheckpoint from;
   if (o.resume) {
     if (!std::filesystem::exists(checkpoint))
       throw UsageError("--resume", "no checkpoint " + checkpoint + " for " + o.scene_path +
@@ -216,8 +216,8 @@ std::optional<RunResult> run_shell_fidelity(const RunOptions& o, const Scene& sc
   control.stopped = &stopped;
   RunResult result;
   try {
-    result = kernels::run_shell(scene, control);
-  } catch (const kernels::ShellRunError& e) {
+    result = drivers::run_shell(scene, control);
+  } catch (const drivers::ShellRunError& e) {
     std::string message = std::string(e.what()) + "; no results written";
     if (std::filesystem::exists(checkpoint)) message += "; the last checkpoint is " + checkpoint;
     throw ModelFailure(message);
@@ -303,7 +303,7 @@ int run_command(const RunOptions& o) {
       result = std::move(*finished);
     } else {
       try {
-        result = kinematic::run_kinematic(scene, [] { return interrupt_signal() != 0; });
+        result = drivers::run_kinematic(scene, [] { return interrupt_signal() != 0; });
       } catch (const kinematic::SweepCancelled&) {
         throw_if_interrupted("the kinematic run stopped between two states; nothing written");
         throw;

@@ -15,7 +15,7 @@ std::string checkpoint_path(const std::string& results) {
   return p.string();
 }
 
-void save_shell_checkpoint(const std::string& path, const kernels::ShellCheckpoint& c) {
+void save_shell_checkpoint(const std::string& path, const drivers::ShellCheckpoint& c) {
   ResumeData d;
   d.scene_text = c.scene_text;
   d.arrays = {{"time", {c.time}},
@@ -32,7 +32,7 @@ void save_shell_checkpoint(const std::string& path, const kernels::ShellCheckpoi
   write_checkpoint(path, c.partial, d);
 }
 
-kernels::ShellCheckpoint load_shell_checkpoint(const std::string& path) {
+drivers::ShellCheckpoint load_shell_checkpoint(const std::string& path) {
   auto [partial, d] = read_checkpoint(path);
   const auto scalar = [&](const char* name) {
     const std::vector<double>& a = d.at(name);
@@ -41,7 +41,7 @@ kernels::ShellCheckpoint load_shell_checkpoint(const std::string& path) {
                                " has " + std::to_string(a.size()) + " values, expected 1");
     return a.front();
   };
-  kernels::ShellCheckpoint c;
+  drivers::ShellCheckpoint c;
   c.scene_text = d.scene_text;
   c.time = scalar("time");
   c.leg = std::size_t(std::llround(scalar("leg")));

@@ -7,7 +7,7 @@
 
 #include <string>
 
-#include "kernels/shell/shell_run.hpp"
+#include "apps/drivers/shell_run.hpp"
 
 namespace ctrfe::app {
 
@@ -15,10 +15,10 @@ namespace ctrfe::app {
 std::string checkpoint_path(const std::string& results);
 
 /// Writes `c` atomically (throws std::runtime_error naming the path).
-void save_shell_checkpoint(const std::string& path, const kernels::ShellCheckpoint& c);
+void save_shell_checkpoint(const std::string& path, const drivers::ShellCheckpoint& c);
 
 /// Reads a checkpoint written by save_shell_checkpoint (throws std::runtime_error naming the
 /// path and what is missing).
-kernels::ShellCheckpoint load_shell_checkpoint(const std::string& path);
+drivers::ShellCheckpoint load_shell_checkpoint(const std::string& path);
 
 }  // namespace ctrfe::app

@@ -52,7 +52,6 @@ add_library(ctrfe_core
   kinematic/branch_tracer.cpp
   kinematic/two_tube_scalar.cpp
   kinematic/backbone.cpp
-  kinematic/kinematic_solver.cpp
   solvers/newton.cpp solvers/increment_control.cpp
   dynamics/time_integrator.cpp dynamics/reference_systems.cpp
 )

@@ -16,7 +16,6 @@ endif()
 # ctrfe_kernels: the shell statics (Newton with the direct fallback) and the one-tube run driver.
 add_library(ctrfe_kernels
   shell/static_solver.cpp
-  shell/shell_run.cpp
 )
 target_include_directories(ctrfe_kernels PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(ctrfe_kernels PUBLIC ctrfe_shell ctrfe_core PRIVATE ctrfe_warnings)

@@ -1,6 +1,7 @@
 # SPDX-License-Identifier: MIT
 add_executable(bench_kinematic bench_kinematic.cpp)
-target_link_libraries(bench_kinematic PRIVATE ctrfe_core ctrfe_io benchmark::benchmark ctrfe_warnings)
+target_link_libraries(bench_kinematic PRIVATE ctrfe_drivers ctrfe_io benchmark::benchmark
+                      ctrfe_warnings)
 target_compile_definitions(bench_kinematic PRIVATE CTRFE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_executable(bench_machine bench_machine.cpp)
 target_link_libraries(bench_machine PRIVATE ctrfe_core benchmark::benchmark ctrfe_warnings)
@@ -9,7 +10,7 @@ target_link_libraries(bench_shell PRIVATE ctrfe_kernels benchmark::benchmark ctr
 add_executable(krylov_refinement krylov_refinement.cpp)
 target_link_libraries(krylov_refinement PRIVATE ctrfe_kernels ctrfe_warnings)
 add_executable(tube_turn tube_turn.cpp)
-target_link_libraries(tube_turn PRIVATE ctrfe_kernels ctrfe_warnings)
+target_link_libraries(tube_turn PRIVATE ctrfe_drivers ctrfe_warnings)
 add_executable(bench_contact bench_contact.cpp)
 target_link_libraries(bench_contact PRIVATE ctrfe_verification benchmark::benchmark ctrfe_warnings)
 add_executable(count_kernel_flops count_kernel_flops.cpp)

@@ -23,9 +23,9 @@
 #include <string>
 #include <vector>
 
+#include "apps/drivers/kinematic_run.hpp"
 #include "core/exec/execution_space.hpp"
 #include "core/exec/parallel.hpp"
-#include "core/kinematic/kinematic_solver.hpp"
 #include "core/kinematic/tube_set.hpp"
 #include "core/kinematic/twist_bvp.hpp"
 #include "core/kinematic/two_tube_scalar.hpp"
@@ -222,7 +222,7 @@ void bm_full_sweep(benchmark::State& state, const Scene& scene, int threads) {
   long states = 0, newton = 0, sweeps = 0;
   for (auto _ : state) {
     try {
-      const ctrfe::RunResult result = kin::run_kinematic(scene);
+      const ctrfe::RunResult result = ctrfe::drivers::run_kinematic(scene);
       for (const auto& s : result.sweeps) {
         states += static_cast<long>(s.alpha_m_deg.size());
         newton += s.newton_iterations;

@@ -40,13 +40,13 @@
 #include <string>
 #include <vector>
 
+#include "apps/drivers/shell_run.hpp"
 #include "core/dynamics/time_integrator.hpp"
 #include "core/exec/execution_space.hpp"
 #include "core/exec/profiling.hpp"
 #include "core/mesh/tube_mesh.hpp"
 #include "core/model/material.hpp"
 #include "kernels/shell/shell_dynamics.hpp"
-#include "kernels/shell/shell_run.hpp"
 
 namespace {
 
@@ -182,7 +182,7 @@ int main(int argc, char** argv) {
   });
   const std::vector<int>& distal = m.node_sets.at("distal");
   const int marker = m.node_sets.at("marker")[0];
-  const Mat3 distal_ref = kernels::section_frame(shell, distal, marker, true);
+  const Mat3 distal_ref = drivers::section_frame(shell, distal, marker, true);
   Vec3 centroid_ref = Vec3::Zero();
   for (int n : distal) centroid_ref += shell.reference_position(std::size_t(n));
   centroid_ref /= double(distal.size());
@@ -210,7 +210,7 @@ int main(int argc, char** argv) {
   std::vector<std::string> rows;
   ti.on_step = [&](const dynamics::StepRecord& r) {
     const Mat3 Rb = Eigen::AngleAxisd(rate * r.time, axis).matrix();
-    const Mat3 Rd = kernels::section_frame(shell, distal, marker, false) * distal_ref.transpose();
+    const Mat3 Rd = drivers::section_frame(shell, distal, marker, false) * distal_ref.transpose();
     const Eigen::AngleAxisd rel(Rb.transpose() * Rd);
     Lag lag;
     lag.total = std::abs(rel.angle());

@@ -102,10 +102,10 @@ ctrfe_add_test(test_kinematic
                SOURCES kinematic/test_twist_bvp.cpp kinematic/test_closed_form.cpp
                        kinematic/test_thresholds.cpp kinematic/test_robots.cpp
                        kinematic/test_backbone.cpp
-               LIBS ctrfe_core ctrfe_io)
+               LIBS ctrfe_drivers ctrfe_io)
 ctrfe_add_test(test_io SOURCES io/test_scene_loader.cpp io/test_results_writer.cpp
                               io/test_xdmf_writer.cpp io/test_safe_files.cpp
-               LIBS ctrfe_io)
+               LIBS ctrfe_io ctrfe_drivers)
 ctrfe_add_test(test_cli SOURCES apps/test_cli.cpp apps/test_cli_safety.cpp LIBS ctrfe_io)
 add_dependencies(test_cli ctrfe)
 target_compile_definitions(test_cli PRIVATE CTRFE_EXE="$<TARGET_FILE:ctrfe>"

@@ -9,7 +9,7 @@ namespace ctrfe {
 namespace {
 
 constexpr double kKinematicBytesPerState = 400.0;
-constexpr double kKinematicBackboneSpacingDeg = 45.0;  // core/kinematic/kinematic_solver.cpp
+constexpr double kKinematicBackboneSpacingDeg = 45.0;  // apps/drivers/kinematic_run.cpp
 /// The process itself: code, libraries, the scene, the HDF5 library's buffers.
 constexpr double kProcessBytes = 32.0 * 1024.0 * 1024.0;
 /// Per shell node: the tangent's blocks, the element data, the Krylov and integrator vectors, plus

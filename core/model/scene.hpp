@@ -44,7 +44,7 @@ struct KinematicOptions {
   int backbone_points = 121;  ///< points of the stored backbone curves
 };
 
-/// The shell fidelity (kernels/shell/shell_run.hpp, docs/scenes.md [shell]): a tube as MITC
+/// The shell fidelity (apps/drivers/shell_run.hpp, docs/scenes.md [shell]): a tube as MITC
 /// shells, its base turned through the actuation sweep in time by the implicit dynamics of
 /// core/dynamics. One tube per scene in this version (tube-tube contact is issue 5).
 struct ShellOptions {

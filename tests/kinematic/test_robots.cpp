@@ -14,7 +14,7 @@
 #include <numbers>
 #include <string>
 
-#include "core/kinematic/kinematic_solver.hpp"
+#include "apps/drivers/kinematic_run.hpp"
 #include "io/scene_loader.hpp"
 
 namespace ctrfe::kinematic {
@@ -25,7 +25,8 @@ Scene robot(const std::string& name, const std::vector<Override>& overrides = {}
 }
 
 TEST(PaperRobots, RobotCSnapsAsPublishedWithThePaperReading) {
-  const RunResult r = run_kinematic(robot("robot_c", {{"kinematic.motor_relation", "paper"}}));
+  const RunResult r =
+      drivers::run_kinematic(robot("robot_c", {{"kinematic.motor_relation", "paper"}}));
   ASSERT_TRUE(r.first_snap_deg("cw") && r.first_snap_deg("ccw"));
   // The paper gives whole degrees; 1 deg is the tolerance.
   EXPECT_NEAR(*r.first_snap_deg("cw"), 194.0, 1.0);
@@ -35,8 +36,9 @@ TEST(PaperRobots, RobotCSnapsAsPublishedWithThePaperReading) {
 TEST(PaperRobots, RobotCDerivedReadingSnapsLaterThanPublished) {
   // The derived relation has the larger transmission factor (GJ_outer > GJ_inner), so it snaps
   // further from 180 deg on both sides: more than 1 deg from the published CW value.
-  const RunResult derived = run_kinematic(robot("robot_c"));
-  const RunResult paper = run_kinematic(robot("robot_c", {{"kinematic.motor_relation", "paper"}}));
+  const RunResult derived = drivers::run_kinematic(robot("robot_c"));
+  const RunResult paper =
+      drivers::run_kinematic(robot("robot_c", {{"kinematic.motor_relation", "paper"}}));
   const double cw = *derived.first_snap_deg("cw"), ccw = *derived.first_snap_deg("ccw");
   EXPECT_GT(std::abs(cw - 194.0), 1.0);
   EXPECT_GT(cw, *paper.first_snap_deg("cw"));
@@ -48,7 +50,7 @@ TEST(PaperRobots, RobotCDerivedReadingSnapsLaterThanPublished) {
 }
 
 TEST(PaperRobots, RobotCLoopIsBistableBetweenTheSnaps) {
-  const RunResult r = run_kinematic(robot("robot_c"));
+  const RunResult r = drivers::run_kinematic(robot("robot_c"));
   const SweepResult* cw = r.sweep("cw");
   ASSERT_NE(cw, nullptr);
   ASSERT_EQ(cw->snaps.size(), 1u);
@@ -65,7 +67,7 @@ TEST(PaperRobots, RobotCLoopIsBistableBetweenTheSnaps) {
 class NoSnapRobots : public ::testing::TestWithParam<std::string> {};
 
 TEST_P(NoSnapRobots, OneCurveBothWays) {
-  const RunResult r = run_kinematic(robot(GetParam()));
+  const RunResult r = drivers::run_kinematic(robot(GetParam()));
   ASSERT_EQ(r.sweeps.size(), 2u);
   EXPECT_FALSE(r.first_snap_deg("cw"));
   EXPECT_FALSE(r.first_snap_deg("ccw"));
@@ -82,7 +84,7 @@ TEST(PaperRobots, RobotAIsNearlyTheIdentity) {
   // largest deviation from the identity is c L^2 / 2 + lambda c L [rad]; the O(c^2) rest is a few
   // percent here. It vanishes at 0, 180 and 360 deg (symmetry).
   const Scene scene = robot("robot_a");
-  const RunResult r = run_kinematic(scene);
+  const RunResult r = drivers::run_kinematic(scene);
   const SweepResult& cw = *r.sweep("cw");
   double worst = 0.0;
   for (std::size_t i = 0; i < cw.alpha_m_deg.size(); ++i)

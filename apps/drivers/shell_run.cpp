@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-#include "kernels/shell/shell_run.hpp"
+#include "apps/drivers/shell_run.hpp"
 
 #include <Eigen/Geometry>
 #include <algorithm>
@@ -16,7 +16,9 @@
 #include "kernels/shell/shell_dynamics.hpp"
 #include "kernels/shell/shell_mass.hpp"
 
-namespace ctrfe::kernels {
+namespace ctrfe::drivers {
+
+using namespace ctrfe::kernels;  // the shell kernels this driver runs
 
 namespace {
 
@@ -330,4 +332,4 @@ RunResult run_shell(const Scene& scene, const ShellRunControl& control) {
   return result;
 }
 
-}  // namespace ctrfe::kernels
+}  // namespace ctrfe::drivers

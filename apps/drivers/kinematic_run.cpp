@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-#include "core/kinematic/kinematic_solver.hpp"
+#include "apps/drivers/kinematic_run.hpp"
 
 #include <chrono>
 #include <cmath>
@@ -12,7 +12,9 @@
 #include "core/kinematic/backbone.hpp"
 #include "core/kinematic/branch_tracer.hpp"
 
-namespace ctrfe::kinematic {
+namespace ctrfe::drivers {
+
+using namespace ctrfe::kinematic;  // the model this driver runs
 
 namespace {
 
@@ -122,4 +124,4 @@ RunResult run_kinematic(const Scene& scene, const std::function<bool()>& cancell
   return result;
 }
 
-}  // namespace ctrfe::kinematic
+}  // namespace ctrfe::drivers

@@ -31,7 +31,7 @@
 #include "core/model/scene.hpp"
 #include "kernels/shell/shell_system.hpp"
 
-namespace ctrfe::kernels {
+namespace ctrfe::drivers {
 
 /// A run that cannot go on: a step failed after max_cuts halvings. The message is the
 /// integrator's diagnosis (scheme, time, step, Newton history).
@@ -64,7 +64,7 @@ struct ShellCheckpoint {
   std::size_t leg = 0;  ///< the sweep being run (index into RunResult::sweeps)
   long steps = 0;       ///< accepted steps so far
   double unwrapped = 0.0, last_backbone = 0.0;
-  ShellSystem::State state;
+  kernels::ShellSystem::State state;
   std::vector<double> velocity, acceleration;
   RunResult partial;
 };
@@ -96,7 +96,7 @@ RunResult run_shell(const Scene& scene, const ShellRunControl& control = {});
 /// A ring's orientation: T the normal of its plane (the cross-section's axis, oriented by the
 /// ring's node order), N towards the marker node projected on the plane, B = T x N; columns of
 /// the matrix. Of the reference or the current configuration.
-Eigen::Matrix3d section_frame(const ShellSystem& shell, const std::vector<int>& ring, int marker,
-                              bool reference);
+Eigen::Matrix3d section_frame(const kernels::ShellSystem& shell, const std::vector<int>& ring,
+                              int marker, bool reference);
 
-}  // namespace ctrfe::kernels
+}  // namespace ctrfe::drivers
