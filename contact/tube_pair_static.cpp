@@ -85,10 +85,17 @@ bool is_saddle(TubePairLinearSolver s) {
   return s == TubePairLinearSolver::saddle_direct || s == TubePairLinearSolver::saddle_minres;
 }
 
+/// The Krylov solvers of a static solve, kept for the whole solve (their workspace is allocated
+/// once).
+struct KrylovSolvers {
+  solvers::Cg<> cg;
+  solvers::Minres<> minres;
+};
+
 /// One Newton linear solve (after evaluate(true) and residual): x = du (condensed) or
 /// (du, dlambda) (saddle point), sized here. Returns false with `failure` set on failure.
 bool linear_solve(TubePairSystem& system, const TubePairStaticOptions& o, const Vector& r,
-                  Vector& x, TubePairStaticReport& rep, std::string& failure) {
+                  Vector& x, TubePairStaticReport& rep, KrylovSolvers& kept, std::string& failure) {
   const auto t0 = std::chrono::steady_clock::now();
   const std::size_t n = system.dofs();
   bool ok = false;
@@ -107,8 +114,8 @@ bool linear_solve(TubePairSystem& system, const TubePairStaticOptions& o, const 
         const solvers::CsrOperator<> A{solvers::CsrOperator<>::Matrix(K)};
         const solvers::BlockJacobi<> M(A.block_diagonal(5));
         for (std::size_t k = 0; k < n; ++k) x(k) = 0.0;
-        solvers::Cg<> cg(o.krylov);
-        res = cg.solve(A, M, b, x);
+        kept.cg.parameters() = o.krylov;
+        res = kept.cg.solve(A, M, b, x);
         krylov = true;
       }
     } else {
@@ -126,8 +133,8 @@ bool linear_solve(TubePairSystem& system, const TubePairStaticOptions& o, const 
       } else {
         const solvers::CsrOperator<> A{solvers::CsrOperator<>::Matrix(S)};
         const SaddleBlockPreconditioner M(system, S, o.saddle_preconditioner);
-        solvers::Minres<> minres(o.krylov);
-        res = minres.solve(A, M, b, x);
+        kept.minres.parameters() = o.krylov;
+        res = kept.minres.solve(A, M, b, x);
         krylov = true;
       }
     }
@@ -204,7 +211,9 @@ class PairLoadLevel final : public solvers::NewtonProblem {
   bool converged(const solvers::NewtonMeasure& m) override {
     return m.relative() <= o_.tolerance && m.constraint <= o_.constraint_tolerance;
   }
-  bool solve(std::string& why) override { return linear_solve(system_, o_, r_, du_, rep_, why); }
+  bool solve(std::string& why) override {
+    return linear_solve(system_, o_, r_, du_, rep_, krylov_, why);
+  }
   double admissible_step() override {
     // Penalty: penetration is the law; only limit how deep an open node goes in one step.
     if (penalty_) return penalty_max_step(system_, du_, o_.penalty_step_limit);
@@ -253,6 +262,7 @@ class PairLoadLevel final : public solvers::NewtonProblem {
   TubePairStaticReport& rep_;
   bool saddle_, penalty_;
   Vector f_ext_, r_, du_;
+  KrylovSolvers krylov_;
   TubePairSystem::State before_;
   bool placed_ = false, searching_ = false;
 };

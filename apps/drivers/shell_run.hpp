@@ -16,8 +16,8 @@
 /// - backbones: the ring centroids (the centreline) every backbone_every_deg of input, for
 ///   ParaView (io/xdmf_writer.hpp).
 ///
-/// One tube per scene in this version: the tubes of a robot interact only through contact, which
-/// is the contact issue's (5). A free tube turned slowly turns almost rigidly: alpha_L follows
+/// One tube per scene: the tubes of a robot interact through contact (contact/), which this
+/// driver does not set up. A free tube turned slowly turns almost rigidly: alpha_L follows
 /// alpha_m with a lag set by its rotary inertia and torsional stiffness, which is what the run
 /// measures (perf/tube_turn.cpp is the same run as a benchmark, with the time split).
 

@@ -25,47 +25,49 @@ bool direct_solve(const ShellSystem& system, const Vector& r, const Vector& du, 
   return solvers::solve_cholmod_or_lu(system.assemble(), rhs, du, why);
 }
 
+/// The Krylov solvers of a static solve and their preconditioner, kept for the whole solve: the
+/// solvers' workspace is allocated once, and the rod two-level preconditioner's sparsity patterns
+/// and coarse symbolic factorisation do not change between Newton iterations (only the values are
+/// refilled).
+struct KrylovSolvers {
+  solvers::Cg<> cg;
+  solvers::Minres<> minres;
+  std::unique_ptr<RodTwoLevelPreconditioner> rod;
+  Vector rhs;
+};
+
 /// du = -K^{-1} r by preconditioned Krylov on the matrix-free tangent; records the iterations.
-/// `rod` keeps the two-level preconditioner between Newton iterations (its sparsity patterns and
-/// the coarse symbolic factorisation do not change; only the values are refilled).
 bool krylov_solve(const ShellSystem& system, const StaticOptions& o, const Vector& r,
-                  const Vector& du, StaticReport& rep,
-                  std::unique_ptr<RodTwoLevelPreconditioner>& rod) {
+                  const Vector& du, StaticReport& rep, KrylovSolvers& k) {
   exec::profiling::ScopedRegion region("linear_solve");
   const ShellTangentOperator K(system);
-  Vector rhs("static::minus_r", r.size());
+  if (k.rhs.size() != r.size()) k.rhs = Vector("static::minus_r", r.size());
   for (std::size_t i = 0; i < r.size(); ++i) {
-    rhs(i) = -r(i);
+    k.rhs(i) = -r(i);
     du(i) = 0.0;
   }
+  k.cg.parameters() = o.krylov;
+  k.minres.parameters() = o.krylov;
   solvers::SolveResult res;
   if (o.linear_solver == LinearSolverKind::cg_two_level) {
     {
       exec::profiling::ScopedRegion setup("preconditioner");
-      if (rod) {
-        rod->update();
+      if (k.rod) {
+        k.rod->update();
       } else {
-        rod = std::make_unique<RodTwoLevelPreconditioner>(system, o.two_level);
+        k.rod = std::make_unique<RodTwoLevelPreconditioner>(system, o.two_level);
       }
     }
-    solvers::Cg<> cg(o.krylov);
-    res = cg.solve(K, *rod, rhs, du);
-    rep.linear_iterations.push_back(static_cast<long>(res.iterations));
-    return res.converged;
-  }
-  const exec::View<double***> blocks = system.block_diagonal();
-  if (o.linear_solver == LinearSolverKind::cg_jacobi) {
-    const solvers::Jacobi<> M(diagonal_of_blocks(blocks));
-    solvers::Cg<> cg(o.krylov);
-    res = cg.solve(K, M, rhs, du);
+    res = k.cg.solve(K, *k.rod, k.rhs, du);
   } else {
-    const solvers::BlockJacobi<> M(blocks);
-    if (o.linear_solver == LinearSolverKind::minres_block_jacobi) {
-      solvers::Minres<> minres(o.krylov);
-      res = minres.solve(K, M, rhs, du);
+    const exec::View<double***> blocks = system.block_diagonal();
+    if (o.linear_solver == LinearSolverKind::cg_jacobi) {
+      res = k.cg.solve(K, solvers::Jacobi<>(diagonal_of_blocks(blocks)), k.rhs, du);
     } else {
-      solvers::Cg<> cg(o.krylov);
-      res = cg.solve(K, M, rhs, du);
+      const solvers::BlockJacobi<> M(blocks);
+      res = o.linear_solver == LinearSolverKind::minres_block_jacobi
+                ? k.minres.solve(K, M, k.rhs, du)
+                : k.cg.solve(K, M, k.rhs, du);
     }
   }
   rep.linear_iterations.push_back(static_cast<long>(res.iterations));
@@ -97,7 +99,7 @@ class LoadLevel final : public solvers::NewtonProblem {
   bool converged(const solvers::NewtonMeasure& m) override { return m.relative() <= o_.tolerance; }
   bool solve(std::string& why) override {
     if (o_.linear_solver == LinearSolverKind::direct) return direct_solve(system_, r_, du_, why);
-    const bool ok = krylov_solve(system_, o_, r_, du_, rep_, rod_);
+    const bool ok = krylov_solve(system_, o_, r_, du_, rep_, krylov_);
     if (!ok) why = "Krylov solve did not converge";
     return ok;
   }
@@ -129,9 +131,7 @@ class LoadLevel final : public solvers::NewtonProblem {
   Vector f_ext_, r_, du_, trial_;
   ShellSystem::State before_;
   bool placed_ = false;
-  // Kept between Newton iterations and load levels: its patterns and the coarse symbolic
-  // factorisation do not change, only the values are refilled.
-  std::unique_ptr<RodTwoLevelPreconditioner> rod_;
+  KrylovSolvers krylov_;
 };
 
 }  // namespace
