@@ -22,6 +22,9 @@ struct ContactPoint {
   int role = 0;
   int node = -1;  ///< the contactor node, in its tube (inner for role 0, outer for role 1)
   int face = -1;  ///< the target face, in the other tube (-1: none)
+  /// The contactor node's tributary area of its contact surface [mm^2]
+  /// (ContactSurface::tributary_area): what it receives of a force per unit area.
+  double area = 0.0;
   bool found = false;
   /// Candidate faces the broad phase gave the node (0: out of the search radius). A node with
   /// candidates but no contact point projects outside every candidate face (off the target's

@@ -73,7 +73,7 @@ void ContactRows::assign(const std::vector<ContactPoint>& points,
     count_ = exec::View<int*>("contact_rows::count", capacity_);
     dof_ = exec::View<int**>("contact_rows::dof", capacity_, kEntries);
     grad_ = exec::View<double**>("contact_rows::grad", capacity_, kEntries);
-    scalars_ = exec::View<double**>("contact_rows::scalars", capacity_, 4);
+    scalars_ = exec::View<double**>("contact_rows::scalars", capacity_, 5);
     normal_ = exec::View<double**>("contact_rows::normal", capacity_, 3);
     weight_ = exec::View<double**>("contact_rows::weight", capacity_, kBlocks);
     arm_alpha_ = exec::View<double***>("contact_rows::arm_alpha", capacity_, kBlocks, 3);
@@ -117,6 +117,7 @@ void ContactRows::assign(const std::vector<ContactPoint>& points,
     scalars(r, 1) = p.cf.stiffness();
     scalars(r, 2) = p.gap;
     scalars(r, 3) = own_hessian ? 1.0 : 0.0;
+    scalars(r, 4) = p.area;
     for (std::size_t d = 0; d < 3; ++d) normal(r, d) = p.normal(long(d));
     for (std::size_t b = 0; b < kBlocks; ++b) {
       weight(r, b) = p.weight[b];
@@ -225,7 +226,7 @@ void ContactRows::add_dissipation_force(const DissipationLaw& law, const Vector&
                    v)(std::size_t r) {
         const Vec3 n(normal(r, 0), normal(r, 1), normal(r, 2));
         const Vec3 vr = relative_motion(count, dof, weight, arm_alpha, arm_beta, v, r);
-        Vec3 F = damping_share(scalars(r, 2), law.damping_distance) *
+        Vec3 F = scalars(r, 4) * damping_share(scalars(r, 2), law.damping_distance) *
                  detail::damping_law(vr, n, law.damping_normal, law.damping_tangential).force;
         if (law.friction > 0.0)
           F -= detail::friction_law(split_velocity(vr, n).tangential, law.friction, scalars(r, 0),
@@ -249,7 +250,7 @@ void ContactRows::add_dissipation_tangent(const DissipationLaw& law, const Vecto
                    x)(std::size_t r) {
         const Vec3 n(normal(r, 0), normal(r, 1), normal(r, 2));
         const Vec3 vr = relative_motion(count, dof, weight, arm_alpha, arm_beta, v, r);
-        const Mat3 t = dissipation_tangent(law, vr, n, scalars(r, 0), scalars(r, 2));
+        const Mat3 t = dissipation_tangent(law, vr, n, scalars(r, 0), scalars(r, 2), scalars(r, 4));
         const Vec3 F = t * relative_motion(count, dof, weight, arm_alpha, arm_beta, x, r);
         spread(count, weight, arm_alpha, arm_beta, F, slot, r);
       });
@@ -310,7 +311,7 @@ void ContactRows::add_dissipation_blocks(const DissipationLaw& law, const Vector
                    v)(std::size_t r) {
         const Vec3 n(normal(r, 0), normal(r, 1), normal(r, 2));
         const Vec3 vr = relative_motion(count, dof, weight, arm_alpha, arm_beta, v, r);
-        const Mat3 t = dissipation_tangent(law, vr, n, scalars(r, 0), scalars(r, 2));
+        const Mat3 t = dissipation_tangent(law, vr, n, scalars(r, 0), scalars(r, 2), scalars(r, 4));
         for (std::size_t b = 0; b < std::size_t(count(r)) / 5; ++b) {
           // B's block b: 3 x 5 (weight I_3, arm_alpha, arm_beta); its block of B^T T B.
           Eigen::Matrix<double, 3, 5> B = Eigen::Matrix<double, 3, 5>::Zero();

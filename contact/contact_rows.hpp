@@ -2,11 +2,11 @@
 #pragma once
 /// @file contact_rows.hpp
 /// The found contact points' rows on the device, for the contact's kernels: per point its
-/// multiplier, condensed stiffness k_i = w_g / w_lambda, gap and normal, its constraint row G_i
-/// (DOFs and values, up to 35 entries: the contactor node and the face's nodes, 5 DOFs each), the
-/// relative-motion weights and arms B_i (contact_point.hpp) and, with the geometric stiffness,
-/// the gap's Hessian H_i over the row's DOFs. A structure of arrays, one row per found point in
-/// contact-point order.
+/// multiplier, condensed stiffness k_i = w_g / w_lambda, gap, tributary area and normal, its
+/// constraint row G_i (DOFs and values, up to 35 entries: the contactor node and the face's
+/// nodes, 5 DOFs each), the relative-motion weights and arms B_i (contact_point.hpp) and, with the
+/// geometric stiffness, the gap's Hessian H_i over the row's DOFs. A structure of arrays, one row
+/// per found point in contact-point order.
 ///
 /// **Scatter without races.** Several points share DOFs (neighbouring contactor nodes touch the
 /// same face), so a kernel over points cannot add into y directly. Each operation is two kernels:
@@ -35,8 +35,8 @@ namespace ctrfe::contact {
 /// (ContactDissipationOptions, checked where it is made).
 struct DissipationLaw {
   static constexpr bool kernel_value = true;
-  double damping_normal = 0.0;      ///< C_N
-  double damping_tangential = 0.0;  ///< C_T
+  double damping_normal = 0.0;      ///< c_N per unit contact area [N s / mm^3]
+  double damping_tangential = 0.0;  ///< c_T per unit contact area [N s / mm^3]
   double damping_distance = 2e-3;   ///< full damping up to this gap, none beyond twice it
   double friction = 0.0;            ///< mu
   double friction_velocity = 1e-3;  ///< eps_T
@@ -50,16 +50,18 @@ CTRFE_DEVICE_FUNCTION inline double damping_share(double gap, double d) {
   return 1.0 - x * x * (3.0 - 2.0 * x);
 }
 
-/// dF/dv_rel of a contact point at the relative velocity vr (normal n, multiplier lambda, gap):
-/// the damping share times eq. (14)'s tangent, minus the regularised friction's along the
+/// dF/dv_rel of a contact point at the relative velocity vr (normal n, multiplier lambda, gap,
+/// the contactor node's tributary area): the area times the damping share times eq. (14)'s
+/// tangent, minus the regularised friction's along the
 /// tangent plane (the friction on the contactor is -(its resisting force), so its derivative
 /// enters negated). The kernels' and the host assembly's one definition.
 CTRFE_DEVICE_FUNCTION inline Eigen::Matrix3d dissipation_tangent(const DissipationLaw& law,
                                                                  const Eigen::Vector3d& vr,
                                                                  const Eigen::Vector3d& n,
-                                                                 double lambda, double gap) {
+                                                                 double lambda, double gap,
+                                                                 double area) {
   Eigen::Matrix3d t =
-      damping_share(gap, law.damping_distance) *
+      area * damping_share(gap, law.damping_distance) *
       detail::damping_law(vr, n, law.damping_normal, law.damping_tangential).dforce_dv;
   if (law.friction > 0.0)
     t -= detail::friction_law(split_velocity(vr, n).tangential, law.friction, lambda,
@@ -112,7 +114,7 @@ class ContactRows {
   exec::View<int*> count_;                      // (row): entries
   exec::View<int**> dof_;                       // (row, entry)
   exec::View<double**> grad_;                   // (row, entry): G_i
-  exec::View<double**> scalars_;                // (row, 4): lambda, k, gap, has a Hessian
+  exec::View<double**> scalars_;                // (row, 5): lambda, k, gap, has a Hessian, area
   exec::View<double**> normal_;                 // (row, xyz)
   exec::View<double**> weight_;                 // (row, block)
   exec::View<double***> arm_alpha_, arm_beta_;  // (row, block, xyz)

@@ -1,7 +1,9 @@
 // SPDX-License-Identifier: MIT
 #include "contact/contact_surface.hpp"
 
+#include <Eigen/Geometry>
 #include <algorithm>
+#include <cmath>
 #include <map>
 #include <stdexcept>
 #include <string>
@@ -49,6 +51,42 @@ ContactSurface::ContactSurface(const mesh::ShellMesh& mesh, SurfaceSide side)
   y_ = exec::View<double**>("contact::surface_points", mesh.nodes(), 3);
   y_host_ = exec::create_mirror_view(y_);
   update(mesh.x, mesh.director);
+  compute_tributary_areas();
+}
+
+void ContactSurface::compute_tributary_areas() {
+  using Vec3 = Eigen::Vector3d;
+  area_.assign(nodes(), 0.0);
+  const auto y = [this](std::size_t f, int a) { return point(std::size_t(face_node(f, a))); };
+  for (std::size_t f = 0; f < faces(); ++f) {
+    if (type_ == mesh::ElementType::quad4) {
+      // |dy/dxi x dy/deta| N_a at the 2 x 2 Gauss points of [-1, 1]^2 (weights 1).
+      const double g = 1.0 / std::sqrt(3.0);
+      for (const double xi : {-g, g})
+        for (const double eta : {-g, g}) {
+          const double sa[4] = {-1, 1, 1, -1}, ta[4] = {-1, -1, 1, 1};
+          Vec3 dxi = Vec3::Zero(), deta = Vec3::Zero();
+          for (int a = 0; a < 4; ++a) {
+            dxi += 0.25 * sa[a] * (1 + ta[a] * eta) * y(f, a);
+            deta += 0.25 * ta[a] * (1 + sa[a] * xi) * y(f, a);
+          }
+          const double jac = dxi.cross(deta).norm();
+          for (int a = 0; a < 4; ++a)
+            area_[std::size_t(face_node(f, a))] +=
+                jac * 0.25 * (1 + sa[a] * xi) * (1 + ta[a] * eta);
+        }
+    } else {
+      // Corners 0, 1, 2, mid-sides 3 (0-1), 4 (1-2), 5 (2-0): three corner triangles and the
+      // middle one.
+      constexpr int sub[4][3] = {{0, 3, 5}, {3, 1, 4}, {5, 4, 2}, {3, 4, 5}};
+      for (const auto& t : sub) {
+        const double a = 0.5 * (y(f, t[1]) - y(f, t[0])).cross(y(f, t[2]) - y(f, t[0])).norm();
+        for (const int k : t) area_[std::size_t(face_node(f, k))] += a / 3.0;
+      }
+    }
+  }
+  total_area_ = 0.0;
+  for (const double a : area_) total_area_ += a;
 }
 
 void ContactSurface::update(const exec::View<const double**>& x,

@@ -89,12 +89,24 @@ class ContactSurface {
   Face face(std::size_t f) const {
     return make_face(y_host_, conn_host_, free_edge_host_, f, type_, sign());
   }
+  /// Node a's share of the surface area in the reference configuration [mm^2] (the sum over the
+  /// nodes is the surface's area): quad4, the consistent integral of its bilinear shape function
+  /// over its faces (2 x 2 Gauss points); tri6, a third of the area of each of the four flat
+  /// 3-node triangles that split a face at its mid-side nodes and that have a as a corner (the
+  /// consistent integrals of the quadratic shape functions vanish at the corners, which would
+  /// leave corner nodes out of anything distributed by area). What a force per unit contact area
+  /// (contact damping) gives each contactor node.
+  double tributary_area(std::size_t node) const { return area_[node]; }
+  /// The surface's area in the reference configuration [mm^2].
+  double area() const { return total_area_; }
   /// (face, local node) connectivity, the mesh's.
   const exec::View<int**>& connectivity() const { return conn_; }
   /// (4 face + edge): 1 if the edge is used by this face only (the surface's free boundary).
   const exec::View<char*>& free_edges() const { return free_edge_; }
 
  private:
+  void compute_tributary_areas();
+
   mesh::ElementType type_;
   SurfaceSide side_;
   exec::View<int**> conn_;         // (face, local node) -> node
@@ -105,6 +117,8 @@ class ContactSurface {
   exec::View<double*>::HostMirror thickness_host_;
   exec::View<double**>::HostMirror y_host_;
   exec::View<char*>::HostMirror free_edge_host_;
+  std::vector<double> area_;  // (node) tributary area at the reference geometry [mm^2]
+  double total_area_ = 0.0;
 };
 
 /// A (contactor, target) role assignment: the contactor's nodes against the target's faces.

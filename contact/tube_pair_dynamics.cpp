@@ -26,7 +26,8 @@ int node_blocks(const ContactPoint& p) { return p.count / 5; }
 
 /// B as a 3 x count matrix (columns in the order of p.dof).
 Eigen::Matrix<double, 3, Eigen::Dynamic> motion_matrix(const ContactPoint& p) {
-  Eigen::Matrix<double, 3, Eigen::Dynamic> B = Eigen::Matrix<double, 3, Eigen::Dynamic>::Zero(3, p.count);
+  Eigen::Matrix<double, 3, Eigen::Dynamic> B =
+      Eigen::Matrix<double, 3, Eigen::Dynamic>::Zero(3, p.count);
   for (int b = 0; b < node_blocks(p); ++b) {
     const auto bb = static_cast<std::size_t>(b);
     for (int d = 0; d < 3; ++d) B(d, 5 * b + d) = p.weight[bb];
@@ -145,8 +146,8 @@ void TubePairDynamics::restore(const Snapshot& s) {
   pair_.restore(dynamic_cast<const PairSnapshot&>(s).state);
 }
 
-bool TubePairDynamics::predict(const Snapshot& start, double t_previous,
-                               const Vector& du_previous, double t, const Vector& du) {
+bool TubePairDynamics::predict(const Snapshot& start, double t_previous, const Vector& du_previous,
+                               double t, const Vector& du) {
   const auto& s = dynamic_cast<const PairSnapshot&>(start);
   split(du_previous, xo_, xi_);
   split(du, yo_, yi_);
@@ -251,7 +252,7 @@ bool TubePairDynamics::constant_mass() const {
 }
 
 Mat3 TubePairDynamics::dissipation_tangent(const ContactPoint& p, const Vec3& v) const {
-  return contact::dissipation_tangent(law(), v, p.normal, p.lambda, p.gap);
+  return contact::dissipation_tangent(law(), v, p.normal, p.lambda, p.gap, p.area);
 }
 
 void TubePairDynamics::damping_force(const Vector& v, const Vector& d) {

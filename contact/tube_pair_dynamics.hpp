@@ -1,9 +1,9 @@
 // SPDX-License-Identifier: MIT
 #pragma once
 /// @file tube_pair_dynamics.hpp
-/// Two nested shell tubes in contact as one dynamics::SecondOrderSystem (issue 5; docs/contact.md,
-/// "Stage 3: contact in the dynamics"): the TubePairSystem's shells and contact, each tube's mass,
-/// loads and prescribed motions from its kernels::ShellDynamics, and the dissipation of the
+/// Two nested shell tubes in contact as one dynamics::SecondOrderSystem (docs/contact.md,
+/// "Dynamics: contact in the integrators"): the TubePairSystem's shells and contact, each tube's
+/// mass, loads and prescribed motions from its kernels::ShellDynamics, and the dissipation of the
 /// contact: the damping of the paper's eq. (14) and an optional regularised Coulomb friction.
 ///
 /// **Forces.** The DOFs are the pair's (outer first). f(u) = f_int - f_c: the contact force
@@ -21,14 +21,15 @@
 /// i with a contact point, the relative velocity of the contact point v = B_i u_dot
 /// (ContactPoint::weight / arm_alpha / arm_beta: the contactor's offset point minus the target
 /// face's) split along the normal n_i into v_N and v_T, and the resisting force on the contactor
-///   F_i = s(g_i) (C_N v_N + C_T v_T) + mu lambda_i v_T / sqrt(|v_T|^2 + eps_T^2),
+///   F_i = A_i s(g_i) (c_N v_N + c_T v_T) + mu lambda_i v_T / sqrt(|v_T|^2 + eps_T^2),
 /// the target face getting -F_i (distributed by B_i^T: d = sum_i B_i^T F_i). The first term is
-/// eq. (14) between the nodes in contact (contact_laws.hpp, contact_damping): s(g) = 1 for g <=
+/// eq. (14) between the nodes in contact, per unit area (c_N, c_T; A_i the contactor node's
+/// tributary area) (contact_laws.hpp, contact_damping): s(g) = 1 for g <=
 /// damping_distance, 0 beyond twice it, a C^1 cubic between (a node "in contact" is one within the
 /// gaps the barrier keeps under load, eps_N / g ~ 1e-5 / 1e-3 N; the ramp keeps d continuous as
 /// nodes come and go). The second is the regularised Coulomb law (regularized_friction) with the
 /// node's normal force lambda_i. The damping tangent C = sum_i B_i^T (dF_i / dv) B_i at the
-/// velocity of the last damping_force call: s (C_N n n^T + C_T (I - n n^T)) + mu lambda (I / q -
+/// velocity of the last damping_force call: A s (c_N n n^T + c_T (I - n n^T)) + mu lambda (I / q -
 /// v_T v_T^T / q^3) (I - n n^T). Left out of the tangents: F's change with the configuration
 /// (through s(g), lambda, n and B). Regularised friction needs eps_T resolved by the step, like
 /// every such law (tests/dynamics/test_friction_and_barrier.cpp: Newton cycles between the two
@@ -66,8 +67,11 @@ struct ContactChanges {
 };
 
 struct ContactDissipationOptions {
-  double damping_normal = 0.0;      ///< C_N [N s/mm], >= 0
-  double damping_tangential = 0.0;  ///< C_T [N s/mm], >= 0
+  /// c_N, c_T: eq. (14)'s coefficients per unit contact area [N s / mm^3], >= 0; contactor
+  /// node i gets C = c A_i, A_i its tributary area (ContactSurface::tributary_area), so that the
+  /// damping a scene asks for means the same on every mesh and element.
+  double damping_normal = 0.0;
+  double damping_tangential = 0.0;
   double damping_distance = 2e-3;   ///< gap of full damping [mm] (none beyond twice it), > 0
   double friction = 0.0;            ///< mu, >= 0
   double friction_velocity = 1e-3;  ///< eps_T [mm/s], > 0

@@ -1,14 +1,14 @@
 // SPDX-License-Identifier: MIT
 #include "contact/tube_pair_system.hpp"
 
-#include "contact/pair_vectors.hpp"
-#include "core/solvers/krylov.hpp"
-
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <sstream>
 #include <stdexcept>
+
+#include "contact/pair_vectors.hpp"
+#include "core/solvers/krylov.hpp"
 
 namespace ctrfe::contact {
 
@@ -124,6 +124,9 @@ void TubePairSystem::update_contacts() {
     contacts_[i].index = static_cast<int>(i);
     contacts_[i].role = i < n_inner ? 0 : 1;
     contacts_[i].node = static_cast<int>(i < n_inner ? i : i - n_inner);
+    const ContactSurface& contactor =
+        i < n_inner ? surfaces_->inner_outside : surfaces_->outer_bore;
+    contacts_[i].area = contactor.tributary_area(static_cast<std::size_t>(contacts_[i].node));
   }
   const double eps = options_.eps_N;
   const std::size_t off = inner_offset();
@@ -248,8 +251,7 @@ void TubePairSystem::residual(const Vector& f_ext, const Vector& r) const {
   const exec::View<char*> fixed_o = outer_.fixed_mask(), fixed_i = inner_.fixed_mask();
   const std::size_t off = inner_offset();
   exec::parallel_for(
-      "pair::residual", dofs(),
-      CTRFE_LAMBDA(fixed_o, fixed_i, off, r, f_ext, fc)(std::size_t k) {
+      "pair::residual", dofs(), CTRFE_LAMBDA(fixed_o, fixed_i, off, r, f_ext, fc)(std::size_t k) {
         const bool fixed = k < off ? fixed_o(k) != 0 : fixed_i(k - off) != 0;
         r(k) = fixed ? 0.0 : r(k) - f_ext(k) - fc(k);
       });

@@ -2,18 +2,18 @@
 #pragma once
 /// @file tube_pair_system.hpp
 /// Two nested shell tubes (an outer and an inner kernels::ShellSystem) coupled by frictionless
-/// normal contact as one nonlinear system (docs/contact.md, "Stage 2: Newton with contact").
+/// normal contact as one nonlinear system (docs/contact.md, "Statics: Newton with contact").
 ///
 /// DOFs. The two systems' DOFs concatenated, outer first: global DOF = 5 a + d for outer node a,
 /// inner_offset() + 5 b + d for inner node b (d = u_x, u_y, u_z, alpha, beta).
 ///
 /// Contact (role 0: the inner tube's outside surface, offset +t/2 along the director, is the
 /// contactor; the outer tube's bore, offset -t/2, the target; with TubePairOptions::symmetric also
-/// role 1, the bore's nodes against the inner tube's outside faces). Per contactor node i with a contact
-/// point (NodeContact::found(): inside a face or on an interior edge/corner) the gap g_i and its
-/// gradient G_i = dg_i/du, a row over the DOFs of the contactor node and of the face's nodes,
-/// *including the rotation DOFs*: with y = x + sigma (t/2) V and dV = -V2 d alpha + V1 d beta
-/// (kernels/shell/mitc4.hpp),
+/// role 1, the bore's nodes against the inner tube's outside faces). Per contactor node i with a
+/// contact point (NodeContact::found(): inside a face or on an interior edge/corner) the gap g_i
+/// and its gradient G_i = dg_i/du, a row over the DOFs of the contactor node and of the face's
+/// nodes, *including the rotation DOFs*: with y = x + sigma (t/2) V and dV = -V2 d alpha + V1 d
+/// beta (kernels/shell/mitc4.hpp),
 ///   dg/du_b = c_b n,  dg/dalpha_b = -c_b (sigma_b t_b / 2) n . V2_b,
 ///   dg/dbeta_b = c_b (sigma_b t_b / 2) n . V1_b,
 /// c = 1 for the contactor, -N_a(xi*) for face node a (narrow_phase.hpp, GapGradient). Fixed DOFs
@@ -168,6 +168,8 @@ class TubePairSystem {
   const kernels::ShellSystem& outer() const { return outer_; }
   const kernels::ShellSystem& inner() const { return inner_; }
   const TubePairOptions& options() const { return options_; }
+  /// The two contact surfaces (at the last evaluate / update_contacts).
+  const TubePairSurfaces& surfaces() const { return *surfaces_; }
   bool is_fixed(std::size_t dof) const;
 
   /// Evaluates both shells (with their tangents if asked) and the contact state
@@ -282,13 +284,14 @@ class TubePairSystem {
   std::unique_ptr<TubePairSurfaces> surfaces_;
   std::unique_ptr<BroadPhase> broad_;          // inner nodes against bore faces
   std::unique_ptr<BroadPhase> broad_swapped_;  // symmetric: bore nodes against inner faces
-  std::vector<double> lambda_;     // per contact point (index)
+  std::vector<double> lambda_;                 // per contact point (index)
   std::vector<char> had_contact_;  // per contact point: found at the last update_contacts
   std::vector<ContactPoint> contacts_;
   std::vector<Eigen::MatrixXd> hessian_;  // per contact point: d2g/du2 (geometric_stiffness)
   mutable ContactRows rows_;
   mutable bool rows_stale_ = true;
-  std::vector<long> saddle_index_;  // per contact point: multiplier index in the saddle system, or -1
+  std::vector<long>
+      saddle_index_;  // per contact point: multiplier index in the saddle system, or -1
   std::size_t multipliers_ = 0;
   mutable std::vector<Eigen::Triplet<double>> triplets_;  // assemble_saddle()'s workspace
   mutable detail::ContactAssembly work_;  // assemble() / contact_tangent()'s workspace

@@ -114,8 +114,9 @@ struct WalkTotals {
 
 /// Walks the motor input from 0 to last_deg in 1 deg steps, each state solved from the previous
 /// one's tip angles (the first from the untwisted state, which is exact at 0 deg). With `secant`,
-/// the guess is extrapolated from the two previous states instead: not what the target
-/// names, but it shows how much of the cost is the predictor's (perf/README.md).
+/// the guess is extrapolated from the two previous states instead: not part of the target
+/// (perf/README.md, "Target: >= 100,000 states/s on one core for two tubes"), but it shows how
+/// much of the cost is the predictor's.
 WalkTotals walk(const kin::TwistBvp& bvp, int last_deg, kin::Vec& x, kin::Shot& shot,
                 bool secant = false) {
   WalkTotals t;

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # SPDX-License-Identifier: MIT
-# Whole-run timings of the peer tube turn (perf/tube_turn.cpp) for two builds side by side, as
-# issue 12 asks: medians of REPS interleaved repetitions (base, new, base, new, ...) of
+# Whole-run timings of the peer tube turn (perf/tube_turn.cpp) for two builds side by side (the
+# execution layer's cost, perf/README.md): medians of REPS interleaved repetitions (base, new,
+# base, new, ...) of
 #   - 1 thread, machine quiet;
 #   - 2 threads, machine quiet;
 #   - 2 threads while a spinning process of this script's own holds one core (a busy neighbour);

@@ -1,10 +1,11 @@
 // SPDX-License-Identifier: MIT
 /// @file tube_turn.cpp
-/// The peer run of issue 4: robot C's outer tube alone (mid-surface radius 1.22 mm, wall 0.22,
-/// arc length 150 on a circle of radius 93, nitinol of core/model/material.hpp; 16 around x 120
-/// along, MITC4, 9,680 DOF), its base ring turned by 360 deg about the tube's base tangent in
-/// 10 s, 1 deg per step, Bathe method, distal end free. CalculiX 2.20 (implicit HHT) needs about
-/// 23 s per step here, 2.3 h for the turn; the target is 2 minutes on 2 threads.
+/// The peer run (perf/README.md, "Whole run: the peer tube turn"): robot C's outer tube alone
+/// (mid-surface radius 1.22 mm, wall 0.22, arc length 150 on a circle of radius 93, nitinol of
+/// core/model/material.hpp; 16 around x 120 along, MITC4, 9,680 DOF), its base ring turned by
+/// 360 deg about the tube's base tangent in 10 s, 1 deg per step, Bathe method, distal end free.
+/// CalculiX 2.20 (implicit HHT) needs about 23 s per step here, 2.3 h for the turn; the target is
+/// 2 minutes on 2 threads.
 ///
 ///   build/perf/tube_turn [--threads N] [--degrees D] [--mass lumped|consistent]
 ///                        [--solver direct|cg_block_jacobi|minres_block_jacobi|gmres_block_jacobi|

@@ -66,7 +66,8 @@ const std::vector<CaseInfo>& cases() {
        "pre-curved tube straightened by its end ring vs EI / R (von Karman ovalisation)",
        {"mitc4", "mitc6"},
        curved_tube_straightened},
-      // Tube-tube contact (contact/, issue 5): nested tubes vs beam theory, FCL vs brute force.
+      // Tube-tube contact (contact/, docs/contact.md): nested tubes vs beam theory, FCL vs brute
+      // force.
       {"tube_pair_curvature",
        "straight and pre-curved tube nested: stiffness-weighted curvature, no penetration",
        {"mitc4"},

@@ -127,7 +127,7 @@ DissipationResult check_dissipation(const DissipationSpec& spec) {
     const Vec3 vn = nn.dot(V) * nn, vt = V - vn;
     const double s = p.system.damping_share(c.gap);
     if (s > 0.0) ++r.damped;
-    r.expected += s * (d.damping_normal * vn + d.damping_tangential * vt) +
+    r.expected += c.area * s * (d.damping_normal * vn + d.damping_tangential * vt) +
                   d.friction * c.lambda * vt /
                       std::sqrt(vt.squaredNorm() + d.friction_velocity * d.friction_velocity);
   }
@@ -198,6 +198,30 @@ DissipationResult check_dissipation(const DissipationSpec& spec) {
         kblock_err = std::max(kblock_err, std::abs(kblocks(i / 5, i % 5, j % 5) - it.value()));
     }
   r.stiffness_block_error = kblock_err / ksum;
+  return r;
+}
+
+DampingResultant damping_resultant(const DampingResultantSpec& spec) {
+  ContactDissipationOptions d;
+  d.damping_normal = d.damping_tangential = spec.damping;
+  d.damping_distance = spec.damping_distance;
+  StraightPairMeshes meshes = straight_pair_meshes(spec.clearance, spec.shift, spec.n_circ);
+  DampingResultant r;
+  r.outside_radius = meshes.inner_mid_radius + 0.5 * meshes.inner.thickness(0);
+  r.inner_length = meshes.inner.x(meshes.inner.nodes() - 1, 2) - meshes.inner.x(0, 2);
+  DynamicPair p(std::move(meshes), true, contact_options(1e-5), d);
+  if (!p.system.evaluate(true)) throw std::runtime_error(p.system.rejection());
+  Vector v("v", p.system.dofs()), f("d", p.system.dofs());
+  for (std::size_t node = 0; node < p.si.nodes(); ++node) v(p.off() + 5 * node + 2) = spec.speed;
+  p.system.damping_force(v, f);
+  r.inner_nodes = static_cast<int>(p.si.nodes());
+  for (const ContactPoint& c : p.pair.contacts()) {
+    if (!c.found) continue;
+    ++r.found;
+    if (p.system.damping_share(c.gap) == 1.0) ++r.damped;
+  }
+  r.on_inner = p.tube_sums(f).second;
+  r.contactor_area = p.pair.surfaces().inner_outside.area();
   return r;
 }
 

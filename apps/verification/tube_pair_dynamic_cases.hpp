@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: MIT
 #pragma once
 /// @file tube_pair_dynamic_cases.hpp
-/// The checks of contact in the dynamics (issue 5; docs/contact.md, "Stage 3"), shared by the tests
+/// The checks of contact in the dynamics (docs/contact.md, "Dynamics checks"), shared by the tests
 /// (tests/contact/test_tube_pair_dynamics.cpp, which assert and explain the tolerances) and the
 /// verification suite (apps/verification/cases/contact.cpp, one row per checked quantity). Each
 /// runs on the straight pair of tube_pair_setup.hpp (straight_pair_meshes, MITC4, nitinol E
@@ -22,7 +22,7 @@ struct DissipationSpec {
   int n_circ = 8;
   double clearance = 0.005, shift = 1.65;                 ///< [mm]
   double force = 2.0;                                     ///< F [N]
-  double damping_normal = 2.0, damping_tangential = 0.5;  ///< C_N, C_T [N s/mm]
+  double damping_normal = 2.0, damping_tangential = 0.5;  ///< c_N, c_T [N s/mm^3]
   double damping_distance = 1e-3;                         ///< [mm]
   double friction = 0.3, friction_velocity = 1e-3;        ///< mu, eps_T [mm/s]
   Eigen::Vector3d velocity{0.3, -0.2, 1.0};               ///< V [mm/s]
@@ -32,8 +32,9 @@ struct DissipationSpec {
 struct DissipationResult {
   int found = 0, damped = 0;  ///< contact points; of which with s(g) > 0
   /// The dissipative forces summed over each tube's translational DOFs, and the sum over the
-  /// contact points of s(g) (C_N v_N + C_T v_T) + mu lambda v_T / sqrt(|v_T|^2 + eps_T^2) written
-  /// from eq. (14) and Coulomb's law (not through contact_laws).
+  /// contact points of A_i s(g) (c_N v_N + c_T v_T) + mu lambda v_T / sqrt(|v_T|^2 + eps_T^2)
+  /// written from eq. (14) and Coulomb's law (not through contact_laws), A_i the contactor
+  /// node's tributary area.
   Eigen::Vector3d on_inner = Eigen::Vector3d::Zero(), on_outer = Eigen::Vector3d::Zero();
   Eigen::Vector3d expected = Eigen::Vector3d::Zero();
   /// max over random directions x of max_k |C x - central difference of d|_k / max_k |C x|_k,
@@ -47,13 +48,32 @@ struct DissipationResult {
 };
 DissipationResult check_dissipation(const DissipationSpec& spec);
 
+/// Eq. (14)'s damping as a property of the contact surface: the straight pair's inner tube
+/// centred in the bore (both bases clamped, unloaded: every node faces a flat at the clearance,
+/// within the damping distance), given the uniform rate V along the axis, the outer at rest.
+struct DampingResultantSpec {
+  int n_circ = 8;
+  double clearance = 0.005, shift = 1.65;  ///< [mm]
+  double damping = 1e-4;                   ///< c_N = c_T [N s/mm^3]
+  double damping_distance = 0.01;          ///< > clearance [mm]
+  double speed = 1.0;                      ///< V [mm/s]
+};
+struct DampingResultant {
+  int inner_nodes = 0, found = 0, damped = 0;          ///< damped: found with s(g) = 1
+  Eigen::Vector3d on_inner = Eigen::Vector3d::Zero();  ///< the damping force's sum [N]
+  double contactor_area = 0.0;  ///< the inner tube's outer surface (ContactSurface::area) [mm^2]
+  double outside_radius = 0.0;  ///< of the inner tube's outer surface nodes [mm]
+  double inner_length = 0.0;    ///< [mm]
+};
+DampingResultant damping_resultant(const DampingResultantSpec& spec);
+
 /// Two free tubes (nothing fixed), the inner one thrown sideways (+x) at v0 inside the outer at
-/// rest, Bathe steps of dt to t_end, damping C_N = C_T = `damping` (damping_distance 2e-3 mm).
+/// rest, Bathe steps of dt to t_end, damping c_N = c_T = `damping` (damping_distance 2e-3 mm).
 struct CollisionSpec {
   int n_circ = 8;
   double clearance = 0.005, shift = 1.25;
   double v0 = 30.0;                ///< [mm/s]
-  double damping = 0.0;            ///< C_N = C_T [N s/mm]
+  double damping = 0.0;            ///< c_N = c_T [N s/mm^3]
   double eps_N = 1e-8;             ///< [N mm]
   double dt = 1e-5, t_end = 4e-4;  ///< [s]
 };

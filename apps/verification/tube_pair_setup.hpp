@@ -1,8 +1,8 @@
 // SPDX-License-Identifier: MIT
 #pragma once
 /// @file tube_pair_setup.hpp
-/// The verification problem of tube-tube contact (issue 5; docs/contact.md, "Stage 2"), shared by
-/// the tests (tests/contact/test_tube_pair.cpp) and the verification suite
+/// The verification problem of tube-tube contact (docs/contact.md, "Verification problem: the bent
+/// pair"), shared by the tests (tests/contact/test_tube_pair.cpp) and the verification suite
 /// (apps/verification/cases/contact.cpp): a straight tube and a pre-curved tube, nested with a
 /// small clearance and clamped at a common base, settle to the stiffness-weighted curvature of beam
 /// theory, kappa = (EI_1 k_1 + EI_2 k_2) / (EI_1 + EI_2). Plus the pieces it is built from: MITC4
@@ -59,7 +59,7 @@ struct RobotPairMeshes {
 };
 /// facing_flats: the inner tube's rings turned by half a sector (its nodes face the bore's flats,
 /// not its corners) and its arc one cell finer (its rings off the bore's): the layout in which
-/// Newton converges (docs/contact.md, "Finding: robot C's pair and its mesh layout"). The turned
+/// Newton converges (docs/contact.md, "Findings", robot C's pair and its mesh layout). The turned
 /// inner tube clears the flats only where the bore's sag 1.11 (1 - cos(pi / n_circ)) is below the
 /// 0.015 mm clearance: n_circ >= 28 for MITC4 (MITC6's faces are curved).
 RobotPairMeshes robot_c_meshes(mesh::ElementType type, int n_circ, int n_arc,

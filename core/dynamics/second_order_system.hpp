@@ -6,7 +6,7 @@
 ///     M a + C v + f(u) = r(t)                                     (paper eq. 10)
 ///
 /// with M the mass, C an optional damping operator, f the internal force of the configuration u
-/// and r the external load. DESIGN.md 6 / issue 4.
+/// and r the external load. DESIGN.md 6; docs/dynamics.md.
 ///
 /// **Configurations are the system's, not the integrator's.** A shell's nodal directors live on
 /// the unit sphere and its rotational DOFs are increments about the current director frame, so

@@ -46,7 +46,8 @@ struct KinematicOptions {
 
 /// The shell fidelity (apps/drivers/shell_run.hpp, docs/scenes.md [shell]): a tube as MITC
 /// shells, its base turned through the actuation sweep in time by the implicit dynamics of
-/// core/dynamics. One tube per scene in this version (tube-tube contact is issue 5).
+/// core/dynamics. One tube per scene (tube-tube contact, contact/ and docs/contact.md, is a
+/// library, not behind `ctrfe run`).
 struct ShellOptions {
   std::string element = "mitc4";  ///< "mitc4" | "mitc6"
   int n_circ = 16;                ///< elements around

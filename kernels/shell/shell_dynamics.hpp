@@ -1,10 +1,11 @@
 // SPDX-License-Identifier: MIT
 #pragma once
 /// @file shell_dynamics.hpp
-/// A ShellSystem as the time integrators' dynamics::SecondOrderSystem (issue 4): stiffness and
-/// internal force from the shell, mass from ShellMass, an external load and prescribed rigid
-/// motions of node sets as functions of time, snapshots through ShellSystem::save / restore, and
-/// the transport of the rotational rates from the step-start frame to the new one.
+/// A ShellSystem as the time integrators' dynamics::SecondOrderSystem (docs/dynamics.md, "Shell
+/// dynamics"): stiffness and internal force from the shell, mass from ShellMass, an external load
+/// and prescribed rigid motions of node sets as functions of time, snapshots through
+/// ShellSystem::save / restore, and the transport of the rotational rates from the step-start
+/// frame to the new one.
 ///
 /// **Rates of the rotation DOFs.** Inside a step the integrator's increment du carries, at each
 /// node, the rotation vector theta = alpha V1_n + beta V2_n of the step (in the tangent plane of

@@ -1,8 +1,9 @@
 // SPDX-License-Identifier: MIT
 #pragma once
 /// @file shell_mass.hpp
-/// The mass of a MITC4 / MITC6 shell mesh from the elements' own kinematics (issue 4, DESIGN.md
-/// 6): consistent and lumped, translational mass and the rotary inertia of the directors.
+/// The mass of a MITC4 / MITC6 shell mesh from the elements' own kinematics (DESIGN.md 6;
+/// docs/dynamics.md, "Shell dynamics"): consistent and lumped, translational mass and the rotary
+/// inertia of the directors.
 ///
 /// **Kinetic energy.** With x(r, s, t) = sum_k h_k x_k + t/2 sum_k a_k h_k V_k (mitc4.hpp) and the
 /// density rho per reference volume (mass is conserved, so dV0 = det J0 dr ds dt of the reference

@@ -8,6 +8,7 @@
 
 #include <Eigen/Geometry>
 #include <cmath>
+#include <numbers>
 #include <stdexcept>
 
 #include "contact/contact_surface.hpp"
@@ -32,6 +33,38 @@ mesh::ShellMesh straight_tube(double mid_radius, double wall, int n_circ, Elemen
 }
 
 double radius(const Vec3& p) { return std::hypot(p[0], p[1]); }
+
+// The tributary areas tile the faceted surface: the offset nodes of a straight tube lie on a
+// circle of radius rho = r -/+ t/2 at equal angles, so the quad4 faces are flat rectangles of the
+// n-gon prism (area n 2 rho sin(pi / n) L) and the flat sub-triangles of the tri6 faces, whose
+// mid-side nodes are on the exact cylinder, lie on the 2n-gon prism (2n 2 rho sin(pi / 2n) L).
+// To round-off (1e-12: sums of a few hundred terms). Each quad4 node's share is a quarter of its
+// faces' areas, so every interior node has the same area and an end-ring node half of it.
+TEST(ContactSurface, TributaryAreasTileTheFacetedSurface) {
+  constexpr double r = 1.22, t = 0.22, L = 20.0, pi = std::numbers::pi;
+  for (ElementType type : {ElementType::quad4, ElementType::tri6}) {
+    const int n = 12;
+    const mesh::ShellMesh m = straight_tube(r, t, n, type);
+    for (SurfaceSide side : {SurfaceSide::inner, SurfaceSide::outer}) {
+      const ContactSurface s(m, side);
+      const double rho = r + static_cast<int>(side) * t / 2;
+      const int flats = type == ElementType::quad4 ? n : 2 * n;
+      const double exact = flats * 2 * rho * std::sin(pi / flats) * L;
+      EXPECT_NEAR(s.area(), exact, 1e-12 * exact);
+      double sum = 0.0;
+      for (std::size_t a = 0; a < s.nodes(); ++a) {
+        EXPECT_GT(s.tributary_area(a), 0.0);
+        sum += s.tributary_area(a);
+      }
+      EXPECT_NEAR(sum, exact, 1e-12 * exact);
+      if (type == ElementType::quad4) {
+        const double cell = 2 * rho * std::sin(pi / n) * (L / 8);
+        EXPECT_NEAR(s.tributary_area(0), cell / 2, 1e-12 * cell);                   // base ring
+        EXPECT_NEAR(s.tributary_area(std::size_t(4 * n + 3)), cell, 1e-12 * cell);  // interior
+      }
+    }
+  }
+}
 
 TEST(ContactSurface, OffsetRadiiAndNormals) {
   // The mesh nodes are on the exact cylinder of radius r with radial directors, so the offset nodes

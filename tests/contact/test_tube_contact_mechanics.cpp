@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: MIT
-// Contact mechanics of two nested MITC4 tubes (issue 5): frictionless axial sliding (no axial
-// resistance, no work done by the contact) and a contact patch test (uniform multipliers under a
-// uniform internal pressure, in equilibrium with the load). Small meshes of 8 around
+// Contact mechanics of two nested MITC4 tubes (docs/contact.md): frictionless axial sliding (no
+// axial resistance, no work done by the contact) and a contact patch test (uniform multipliers
+// under a uniform internal pressure, in equilibrium with the load). Small meshes of 8 around
 // (apps/verification/tube_pair_setup.hpp, straight_pair_meshes).
 //
 // Mesh set-up common to both: a straight outer tube (12.5 mm, 10 rings of elements of 1.25 mm)

@@ -1,9 +1,10 @@
 // SPDX-License-Identifier: MIT
-// Stage 2 of the tube-tube contact (docs/contact.md, "Stage 2: Newton with contact"): the gap
+// The statics of tube-tube contact (docs/contact.md, "Statics: Newton with contact"): the gap
 // gradient through the shells' DOFs (rotations included) and the condensed contact tangent against
-// central finite differences, and the verification of issue 5: a straight tube and a pre-curved
-// tube, nested with a small clearance and clamped at a common base, settle to the stiffness-
-// weighted curvature of beam theory, kappa = (EI_1 k_1 + EI_2 k_2) / (EI_1 + EI_2).
+// central finite differences, and the verification problem (docs/contact.md, "Verification
+// problem: the bent pair"): a straight tube and a pre-curved tube, nested with a small clearance
+// and clamped at a common base, settle to the stiffness-weighted curvature of beam theory,
+// kappa = (EI_1 k_1 + EI_2 k_2) / (EI_1 + EI_2).
 
 #include <gtest/gtest.h>
 

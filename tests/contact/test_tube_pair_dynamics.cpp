@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: MIT
-// Two nested tubes in contact in the time integrators (issue 5, contact/tube_pair_dynamics.hpp):
+// Two nested tubes in contact in the time integrators (contact/tube_pair_dynamics.hpp):
 // the contact damping of eq. (14) and the regularised friction at a prescribed relative velocity
 // against their formulas written out (not through contact_laws), their tangents against finite
 // differences; a free-free collision that conserves linear momentum and is made inelastic by the
@@ -12,6 +12,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <numbers>
 
 #include "apps/verification/tube_pair_dynamic_cases.hpp"
 
@@ -61,10 +62,34 @@ TEST(TubePairDynamics, DissipationIsEquation14PlusCoulombAtAPrescribedVelocity) 
 
 void print(const CollisionSpec& spec, const CollisionResult& c) {
   std::printf(
-      "  v0 %.0f mm/s, C %.0e N s/mm: momentum error %.2e, min gap %.3e mm, relative velocity "
+      "  v0 %.0f mm/s, c %.0e N s/mm^3: momentum error %.2e, min gap %.3e mm, relative velocity "
       "after %.3f v0, energy %.4e -> %.4e N mm (damping work %.4e), cuts %ld, Newton %ld\n",
       spec.v0, spec.damping, c.max_momentum_error, c.min_gap, c.relative_velocity_end / spec.v0,
       c.energy0, c.energy_end, c.damping_work, c.report.cuts, c.report.newton_iterations);
+}
+
+// Contact damping per unit area: the resultant of eq. (14) over an inner tube sliding at V
+// inside the bore, every node damped, is c_T V times the contact surface's area, on a coarse and
+// a fine mesh alike. The surface is the faceted prism of the mesh, n_circ flats of width
+// 2 r sin(pi / n_circ) over the tube's length (a closed form, to round-off); with the per-node
+// coefficients eq. (14) had before, the 16-around mesh's resultant would be twice the 8-around
+// one's (as many nodes per ring), with this law it is their areas' ratio (1.09 here: the two
+// meshes' inner radii differ by the bore's cos(pi / n_circ), which the set-up keeps).
+TEST(TubePairDynamics, ContactDampingIsAForcePerUnitAreaOnEveryMesh) {
+  for (const int n_circ : {8, 16}) {
+    DampingResultantSpec spec;
+    spec.n_circ = n_circ;
+    const DampingResultant r = damping_resultant(spec);
+    ASSERT_EQ(r.found, r.inner_nodes) << n_circ;
+    ASSERT_EQ(r.damped, r.inner_nodes) << n_circ;
+    const double facets =
+        n_circ * 2.0 * r.outside_radius * std::sin(std::numbers::pi / n_circ) * r.inner_length;
+    EXPECT_NEAR(r.contactor_area, facets, 1e-12 * facets) << n_circ;
+    const double expected = spec.damping * spec.speed * facets;
+    EXPECT_NEAR(r.on_inner.z(), expected, 1e-12 * expected) << n_circ;
+    EXPECT_NEAR(r.on_inner.x(), 0.0, 1e-12 * expected) << n_circ;
+    EXPECT_NEAR(r.on_inner.y(), 0.0, 1e-12 * expected) << n_circ;
+  }
 }
 
 // 2. A free-free collision. The contact forces are internal: the contactor's force lambda n and
@@ -75,10 +100,11 @@ void print(const CollisionSpec& spec, const CollisionResult& c) {
 // asserted to 1e-10 of P0 (measured 1.4e-14). No contact point ever reaches g <= 0 (evaluate would
 // reject it). Without damping the tubes bounce apart (relative velocity reversed, measured
 // -0.52 v0: the rest of the energy is in the shells' vibrations, which Bathe's scheme damps); with
-// C_N = C_T = 1e-4 N s/mm (time constant m_red / (C n_contact) ~ 5e-5 s against the encounter's
-// ~3e-4 s) the collision is inelastic: relative velocity afterwards below 0.05 v0 (measured
-// 1e-3), and the energy (KE + U + the barrier's) lost equals the damping's work to 1 % (measured
-// 2e-4: the soft encounter excites little that the scheme would dissipate itself).
+// c_N = c_T = 1e-4 N s/mm^3 (C = c A_i ~ 1e-4 N s/mm per node, A_i ~ 0.98 mm^2; time constant m_red
+// / (C n_contact) ~ 5e-5 s against the encounter's ~3e-4 s) the collision is inelastic: relative
+// velocity afterwards below 0.05 v0 (measured 1e-3), and the energy (KE + U + the barrier's) lost
+// equals the damping's work to 1 % (measured 2e-4: the soft encounter excites little that the
+// scheme would dissipate itself).
 TEST(TubePairDynamics, FreeCollisionConservesMomentumAndDampingMakesItInelastic) {
   CollisionSpec spec;
   const CollisionResult elastic = free_collision(spec);

@@ -28,7 +28,7 @@ TEST(PaperRobots, RobotCSnapsAsPublishedWithThePaperReading) {
   const RunResult r =
       drivers::run_kinematic(robot("robot_c", {{"kinematic.motor_relation", "paper"}}));
   ASSERT_TRUE(r.first_snap_deg("cw") && r.first_snap_deg("ccw"));
-  // The paper gives whole degrees; 1 deg is the tolerance.
+  // The paper gives whole degrees, so 1 deg is the reading precision.
   EXPECT_NEAR(*r.first_snap_deg("cw"), 194.0, 1.0);
   EXPECT_NEAR(*r.first_snap_deg("ccw"), 165.0, 1.0);
 }

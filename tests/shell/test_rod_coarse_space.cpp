@@ -337,7 +337,8 @@ TEST(RodTwoLevel, NeedsUnderAFifthOfBlockJacobisIterations) {
     std::printf("CG iterations: block-Jacobi %zu, two-level on %s blocks %zu\n", rb.iterations,
                 smoother == RodSmoother::ring_blocks ? "ring" : "nodal", rt.iterations);
     // Measured here: 6x fewer with nodal blocks (whose iterations still grow like 1/h around)
-    // and 23x with ring blocks, the default; 1/5 is the bound, 1/3 for nodal blocks.
+    // and 23x with ring blocks, the default; asserted: under 1/5 of block Jacobi's iterations
+    // with ring blocks, under 1/3 with nodal blocks.
     const std::size_t factor = smoother == RodSmoother::ring_blocks ? 5 : 3;
     EXPECT_LT(factor * rt.iterations, rb.iterations);
   }

@@ -1,10 +1,10 @@
 // SPDX-License-Identifier: MIT
-// Shell dynamics (issue 4): the shell mass (shell_mass.hpp) against closed forms of the meshes'
-// own geometry and of the continuum, the transport of the rotational rates (shell_dynamics.hpp)
-// against the director's path, and the ShellSystem run by core/dynamics: a cantilever strip's
-// first frequency against Euler-Bernoulli, temporal orders on a large-deflection strip, a free
-// tube spinning about its axis, the trapezoidal rule's energy on a small vibration, and a base
-// ring turned through move_node.
+// Shell dynamics (docs/dynamics.md): the shell mass (shell_mass.hpp) against closed forms of the
+// meshes' own geometry and of the continuum, the transport of the rotational rates
+// (shell_dynamics.hpp) against the director's path, and the ShellSystem run by core/dynamics: a
+// cantilever strip's first frequency against Euler-Bernoulli, temporal orders on a large-deflection
+// strip, a free tube spinning about its axis, the trapezoidal rule's energy on a small vibration,
+// and a base ring turned through move_node.
 
 #include <gtest/gtest.h>
 

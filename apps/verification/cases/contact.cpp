@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: MIT
 /// @file contact.cpp
-/// Tube-tube contact (contact/, docs/contact.md, issue 5) against beam theory and against a second
+/// Tube-tube contact (contact/, docs/contact.md) against beam theory and against a second
 /// method: two nested tubes, one pre-curved, clamped at a common base, settling to the stiffness-
 /// weighted curvature without penetration (the problem of apps/verification/tube_pair_setup.hpp,
 /// which the tests in tests/contact/test_tube_pair.cpp solve too); and the FCL broad phase's
@@ -183,7 +183,8 @@ std::vector<Row> contact_broad_phase(const CaseInput& in) {
 /// - dissipation: the dissipative forces on the inner and on the outer tube at a prescribed
 ///   relative velocity V against eq. (14) + Coulomb's law summed over the contact points (relative
 ///   difference), and the damping tangent against central differences of the force;
-/// - collision: a free-free collision, undamped and damped (C_N = C_T = damping, default 1e-4):
+/// - collision: a free-free collision, undamped and damped (c_N = c_T = damping per unit area,
+/// default 1e-4 N s/mm^3):
 ///   the total linear momentum's largest drift / |P0| (conserved: the contact forces are
 ///   internal), the smallest gap's penetration / clearance (none), the damped run's relative
 ///   velocity afterwards / v0 (inelastic) and its energy lost against the damping's work;
@@ -205,7 +206,7 @@ std::vector<Row> contact_dynamics(const CaseInput& in) {
       const verification::DissipationResult r = verification::check_dissipation(spec);
       const std::string source =
           std::to_string(r.found) + " contact points (" + std::to_string(r.damped) +
-          " damped): eq. (14) F = C_N v_N + C_T v_T + mu lambda v_T / |v_T|_eps";
+          " damped): eq. (14) F = A (c_N v_N + c_T v_T) + mu lambda v_T / |v_T|_eps";
       rows.push_back(
           compare_to_zero(in.label, in.element, mesh,
                           "dissipative force on the inner tube - eq. (14) + Coulomb, / |F|",

@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: MIT
 #pragma once
 /// @file contact_cases.hpp
-/// Verification cases of tube-tube contact (contact/, docs/contact.md, issue 5;
+/// Verification cases of tube-tube contact (contact/, docs/contact.md;
 /// cases/contact.cpp): two nested tubes, one pre-curved, settling to beam theory's
 /// stiffness-weighted curvature without penetration; and the FCL broad phase against the
 /// brute-force search on robot C's meshes; contact in the dynamics (damping, friction, a

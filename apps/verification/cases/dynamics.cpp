@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: MIT
 /// @file dynamics.cpp
-/// The implicit time integrators of core/dynamics (issue 4) run through their TimeIntegrator on
-/// small point-mass systems, against references no one here wrote:
+/// The implicit time integrators of core/dynamics (docs/dynamics.md) run through their
+/// TimeIntegrator on small point-mass systems, against references no one here wrote:
 /// - the single-DOF oscillator's period elongation and amplitude decay, measured from a free run,
 ///   against the principal eigenvalue of the amplification matrix solved from each scheme's
 ///   published equations (Newmark 1959; Hilber, Hughes & Taylor 1977; Chung & Hulbert 1993;

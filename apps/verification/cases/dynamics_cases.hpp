@@ -1,11 +1,11 @@
 // SPDX-License-Identifier: MIT
 #pragma once
 /// @file dynamics_cases.hpp
-/// Verification cases of the implicit time integrators (core/dynamics, issue 4): the single-DOF
-/// oscillator's period elongation, amplitude decay and spectral radius per scheme, the trapezoidal
-/// rule's energy, the stiff pendulum, temporal orders on a double pendulum (cases/dynamics.cpp);
-/// and a MITC4 cantilever strip's vibration (cases/shell_dynamics.cpp). Each is documented at its
-/// definition. The rows name the integrator in their element column.
+/// Verification cases of the implicit time integrators (core/dynamics, docs/dynamics.md): the
+/// single-DOF oscillator's period elongation, amplitude decay and spectral radius per scheme, the
+/// trapezoidal rule's energy, the stiff pendulum, temporal orders on a double pendulum
+/// (cases/dynamics.cpp); and a MITC4 cantilever strip's vibration (cases/shell_dynamics.cpp). Each
+/// is documented at its definition. The rows name the integrator in their element column.
 
 #include <vector>
 
