@@ -20,7 +20,7 @@ endif()
 # ctrfe_numerics: Krylov solvers, preconditioners, the two-level method, tube meshes and the
 # time-stepping schemes, all on the execution layer.
 add_library(ctrfe_numerics
-  mesh/tube_mesh.cpp
+  mesh/tube_mesh.cpp mesh/faceting.cpp
   solvers/krylov.cpp
   solvers/preconditioners.cpp
   solvers/block_columns.cpp
@@ -47,6 +47,7 @@ endif()
 add_library(ctrfe_core
   model/run_result.cpp
   model/run_estimate.cpp
+  model/shell_mesh_plan.cpp
   kinematic/tube_set.cpp
   kinematic/twist_bvp.cpp
   kinematic/branch_tracer.cpp

@@ -24,6 +24,7 @@
 #include <utility>
 
 #include "core/model/run_estimate.hpp"
+#include "core/model/shell_mesh_plan.hpp"
 #include "io/input_file.hpp"
 #include "io/safe_output.hpp"
 #include "io/scene_table.hpp"
@@ -545,11 +546,18 @@ KinematicOptions read_kinematic(const Section& s) {
 }
 
 ShellOptions read_shell(const Section& s) {
-  s.allow_only({"element", "n_circ", "element_length", "rate_deg_per_s", "mass", "scheme", "gamma",
-                "rho_infinity", "hht_alpha", "rayleigh_alpha", "rayleigh_beta", "linear_solver",
-                "newton_tolerance", "increment_tolerance", "krylov_tolerance",
+  s.allow_only({"mesh", "element", "n_circ", "element_length", "rate_deg_per_s", "mass", "scheme",
+                "gamma", "rho_infinity", "hht_alpha", "rayleigh_alpha", "rayleigh_beta",
+                "linear_solver", "newton_tolerance", "increment_tolerance", "krylov_tolerance",
                 "max_newton_iterations", "max_cuts", "backbone_every_deg"});
   ShellOptions o;  // its member initialisers are the documented defaults
+  o.mesh = s.choice("mesh", {"custom", "coarse", "medium", "paper"}, o.mesh);
+  // A preset sets the three mesh keys' defaults; a key the scene gives overrides it.
+  if (const ShellMeshPreset* p = find_shell_mesh_preset(o.mesh)) {
+    o.element = p->element;
+    o.n_circ = p->n_circ;
+    o.element_length = p->element_length;
+  }
   o.element = s.choice("element", {"mitc4", "mitc6"}, o.element);
   o.n_circ = static_cast<int>(s.integer("n_circ", 4, 512, o.n_circ));
   o.element_length = s.number("element_length", left_open_interval(0.0, 1000.0), o.element_length);
@@ -628,6 +636,30 @@ void check_limits(const Section& top, const Scene& scene) {
   }
 }
 
+/// Nested tubes at the shell fidelity: the mesh must resolve each clearance (the bore's faceting
+/// sag at most kSagPerClearance of it; core/model/shell_mesh_plan.hpp).
+void check_shell_mesh(const Section& top, const Scene& scene) {
+  if (scene.fidelity != Fidelity::shell || scene.tubes.size() < 2) return;
+  const ShellOptions& o = scene.shell;
+  const ShellMeshPlan plan = plan_shell_mesh(scene);
+  for (std::size_t k = 0; k < plan.interfaces.size(); ++k) {
+    const TubeInterface& i = plan.interfaces[k];
+    if (i.bore_sag <= kSagPerClearance * i.clearance) continue;
+    const double rho = 0.5 * scene.tubes[k].inner_diameter();
+    std::ostringstream m;
+    m << "the bore of tube " << quote(i.outer) << " meshed " << o.n_circ << " around with "
+      << o.element << " lies up to " << format_number(i.bore_sag)
+      << " mm inside its circle, more than " << format_number(kSagPerClearance) << " of the "
+      << format_number(i.clearance) << " mm clearance to tube " << quote(i.inner)
+      << " (the contact would not see the gap); use n_circ >= "
+      << resolving_n_circ(o.element, rho, i.clearance) << " with " << o.element
+      << ", n_circ >= " << resolving_n_circ("mitc6", rho, i.clearance)
+      << " with element = \"mitc6\", or a preset (shell.mesh = \"coarse\", \"medium\" or "
+         "\"paper\")";
+    top.fail("shell.n_circ", m.str());
+  }
+}
+
 OutputOptions read_output(const Section& s, const std::string& scene_name) {
   s.allow_only({"file", "plot"});
   OutputOptions output;
@@ -654,6 +686,7 @@ Scene validate(const toml::table& root, const std::string& source) {
   scene.shell = read_shell(top.table("shell"));
   scene.limits = read_limits(top.table("limits"));
   scene.output = read_output(top.table("output"), scene.name);
+  check_shell_mesh(top, scene);
   check_limits(top, scene);
   return scene;
 }
@@ -666,7 +699,14 @@ struct PathStep {
   std::string name;
   std::optional<std::size_t> index;
 
-  std::string text() const { return index ? "[" + std::to_string(*index) + "]" : name; }
+  std::string text() const {
+    if (!index) return name;
+    // Appended piecewise: GCC 12's -Wrestrict misfires on `"[" + std::string` when inlined.
+    std::string t(1, '[');
+    t += std::to_string(*index);
+    t += ']';
+    return t;
+  }
 };
 
 [[noreturn]] void fail_path(const std::string& key, const std::string& message) {
@@ -781,7 +821,9 @@ void apply_override(toml::table& root, const Override& override_) {
   std::string where;
   for (std::size_t i = 0; i + 1 < steps.size(); ++i) {
     const Slot slot = locate(*node, steps[i], where, override_.key);
-    where += (steps[i].index || where.empty() ? "" : ".") + steps[i].text();
+    // Appended piecewise: GCC 12's -Wrestrict misfires on `const char* + std::string` here.
+    if (!steps[i].index && !where.empty()) where += '.';
+    where += steps[i].text();
     node = slot.get();
     if (node != nullptr) continue;
     // A missing table on the way is created: `--set kinematic.motor_relation=paper` must work

@@ -103,7 +103,8 @@ ctrfe_add_test(test_kinematic
                        kinematic/test_thresholds.cpp kinematic/test_robots.cpp
                        kinematic/test_backbone.cpp
                LIBS ctrfe_drivers ctrfe_io)
-ctrfe_add_test(test_io SOURCES io/test_scene_loader.cpp io/test_results_writer.cpp
+ctrfe_add_test(test_io SOURCES io/test_scene_loader.cpp io/test_shell_mesh_plan.cpp
+                              io/test_results_writer.cpp
                               io/test_xdmf_writer.cpp io/test_safe_files.cpp
                LIBS ctrfe_io ctrfe_drivers)
 ctrfe_add_test(test_cli SOURCES apps/test_cli.cpp apps/test_cli_safety.cpp LIBS ctrfe_io)

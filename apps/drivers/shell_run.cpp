@@ -12,6 +12,7 @@
 #include "core/dynamics/time_integrator.hpp"
 #include "core/exec/execution_space.hpp"
 #include "core/mesh/tube_mesh.hpp"
+#include "core/model/shell_mesh_plan.hpp"
 #include "kernels/shell/rod_coarse_space.hpp"
 #include "kernels/shell/shell_dynamics.hpp"
 #include "kernels/shell/shell_mass.hpp"
@@ -61,17 +62,9 @@ dynamics::LinearSolver linear_solver(const std::string& name) {
   return dynamics::LinearSolver::cg_two_level;  // the loader allows these three only
 }
 
-/// The tube's mesh: mid-surface radius (OD - wall) / 2, elements of about element_length along.
+/// The tube's mesh (core/model/shell_mesh_plan.hpp).
 mesh::ShellMesh tube_mesh(const Tube& tube, const ShellOptions& o) {
-  mesh::TubeMeshSpec spec;
-  spec.mid_radius = 0.5 * (tube.outer_diameter - tube.wall);
-  spec.thickness = tube.wall;
-  spec.segments = tube.segments;
-  spec.n_circ = o.n_circ;
-  for (const Segment& seg : tube.segments)
-    spec.n_axial.push_back(std::max(1, int(std::ceil(seg.length / o.element_length - 1e-9))));
-  spec.type = o.element == "mitc6" ? mesh::ElementType::tri6 : mesh::ElementType::quad4;
-  return mesh::build_tube_mesh(spec);
+  return mesh::build_tube_mesh(tube_mesh_spec(tube, o));
 }
 
 /// Turns the mesh rigidly about the base tangent (+z through the origin): the stress-free state

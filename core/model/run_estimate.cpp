@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/model/shell_mesh_plan.hpp"
+
 namespace ctrfe {
 
 namespace {
@@ -50,13 +52,9 @@ RunEstimate kinematic(const Scene& scene) {
 RunEstimate shell(const Scene& scene) {
   const ActuationSweep& a = scene.actuation;
   const ShellOptions& o = scene.shell;
-  double rings = 1.0;  // elements along, summed over the segments, + 1
-  for (const Tube& t : scene.tubes)
-    for (const Segment& s : t.segments)
-      rings += std::max(1.0, std::ceil(s.length / o.element_length - 1e-9));
   const bool quadratic = o.element == "mitc6";
   const double around = quadratic ? 2.0 * o.n_circ : double(o.n_circ);
-  const double stations = quadratic ? 2.0 * rings - 1.0 : rings;
+  const double stations = double(plan_shell_mesh(scene).nodes) / around;  // all tubes
   RunEstimate e;
   e.nodes = around * stations;
   e.states = directions(a) * grid_states(a);

@@ -49,6 +49,9 @@ struct KinematicOptions {
 /// core/dynamics. One tube per scene (tube-tube contact, contact/ and docs/contact.md, is a
 /// library, not behind `ctrfe run`).
 struct ShellOptions {
+  /// "custom" | "coarse" | "medium" | "paper": a preset of element, n_circ and element_length
+  /// (core/model/shell_mesh_plan.hpp), each of them overridable; custom takes them as given.
+  std::string mesh = "custom";
   std::string element = "mitc4";  ///< "mitc4" | "mitc6"
   int n_circ = 16;                ///< elements around
   double element_length = 1.25;   ///< target element length along the tube [mm]

@@ -12,7 +12,9 @@
 #include <stdexcept>
 
 #include "contact/contact_surface.hpp"
+#include "contact/face_shape.hpp"
 #include "contact/narrow_phase.hpp"
+#include "core/mesh/faceting.hpp"
 #include "core/mesh/tube_mesh.hpp"
 
 namespace ctrfe::contact {
@@ -64,6 +66,40 @@ TEST(ContactSurface, TributaryAreasTileTheFacetedSurface) {
       }
     }
   }
+}
+
+// mesh::faceting_deviation against the faces themselves: every face of a straight tube's bore,
+// evaluated by its own shape functions (face_shape.hpp) on a 41 x 41 grid of parametric points,
+// lies no further inside the bore's circle than the stated deviation (plus 1e-12 round-off), and
+// the grid finds a point within 1 % of it (the deepest point is on a parametric grid line for
+// quad4: the edge midpoints; for tri6 near the edges' quarter points, which a 41-point grid
+// passes within 1/80 of a side).
+TEST(ContactSurface, FacesStayWithinTheFacetingDeviation) {
+  constexpr double r = 1.22, t = 0.22;
+  for (ElementType type : {ElementType::quad4, ElementType::tri6})
+    for (const int n : {8, 17}) {
+      const mesh::ShellMesh m = straight_tube(r, t, n, type);
+      const ContactSurface s(m, SurfaceSide::inner);
+      const double rho = r - t / 2;
+      const mesh::FacetingDeviation d = mesh::faceting_deviation(type, n, rho);
+      double deepest = 0.0, highest = 0.0;
+      for (std::size_t f = 0; f < s.faces(); ++f)
+        for (int i = 0; i <= 40; ++i)
+          for (int k = 0; k <= 40; ++k) {
+            Eigen::Vector2d xi = type == ElementType::quad4
+                                     ? Eigen::Vector2d(-1 + i / 20.0, -1 + k / 20.0)
+                                     : Eigen::Vector2d(i / 40.0, k / 40.0);
+            if (type == ElementType::tri6 && i + k > 40) continue;
+            const ShapeValues N = shape_values(type, xi);
+            Vec3 y = Vec3::Zero();
+            for (int a = 0; a < N.nodes; ++a) y += N.N[std::size_t(a)] * s.point(s.face_node(f, a));
+            deepest = std::max(deepest, rho - radius(y));
+            highest = std::max(highest, radius(y) - rho);
+          }
+      EXPECT_LE(deepest, d.inward + 1e-12) << n;
+      EXPECT_GE(deepest, 0.99 * d.inward) << n;
+      EXPECT_LE(highest, d.outward + 1e-12) << n;
+    }
 }
 
 TEST(ContactSurface, OffsetRadiiAndNormals) {

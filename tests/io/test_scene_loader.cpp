@@ -264,8 +264,10 @@ TEST(SceneLoaderDefaults, BaseRotationIsStoredInRadians) {
 TEST(SceneLoaderDefaults, AcceptsEveryFidelityAndOneDirection) {
   for (const auto& [word, fidelity] :
        {std::pair{"rod", Fidelity::rod}, std::pair{"shell", Fidelity::shell}}) {
+    // Two tubes in shells need a mesh that resolves their clearance (test_shell_mesh_plan.cpp).
     const std::string text =
-        edit(two_tubes, "fidelity = \"kinematic\"", std::string("fidelity = \"") + word + "\"");
+        edit(two_tubes, "fidelity = \"kinematic\"", std::string("fidelity = \"") + word + "\"") +
+        "\n[shell]\nmesh = \"coarse\"\n";
     EXPECT_EQ(parse_scene(text, "test.toml").fidelity, fidelity) << word;
   }
   const std::string ccw_only =
