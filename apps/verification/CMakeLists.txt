@@ -17,5 +17,5 @@ add_library(ctrfe_verification
   tube_pair_dynamic_cases.cpp
 )
 target_include_directories(ctrfe_verification PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(ctrfe_verification PUBLIC ctrfe_kernels ctrfe_io ctrfe_contact
+target_link_libraries(ctrfe_verification PUBLIC ctrfe_drivers ctrfe_kernels ctrfe_io ctrfe_contact
                       PRIVATE ctrfe_warnings)

@@ -12,6 +12,7 @@
 #include <numbers>
 #include <utility>
 
+#include "apps/drivers/robot_assembly.hpp"
 #include "contact/tube_pair_system.hpp"
 
 namespace ctrfe::verification {
@@ -44,14 +45,7 @@ void clamp_base(ShellSystem& s, const mesh::ShellMesh& m) {
 }
 
 void straighten(ShellSystem& s, const mesh::ShellMesh& m, const std::vector<Segment>& segments) {
-  for (std::size_t n = 0; n < m.nodes(); ++n) {
-    const mesh::CentrelineFrame f = mesh::centreline_frame(segments, m.arc_length(n));
-    Eigen::Matrix3d R;
-    R.row(0) = f.normal.transpose();
-    R.row(1) = f.binormal.transpose();
-    R.row(2) = f.tangent.transpose();
-    s.move_node(n, R, f.point, Vec3(0.0, 0.0, m.arc_length(n)) - f.point);
-  }
+  drivers::straighten(s, m, segments);
 }
 
 void turn_rings(mesh::ShellMesh& m, const std::vector<Segment>& segments, double mid_radius,

@@ -1,0 +1,105 @@
+// SPDX-License-Identifier: MIT
+#include "apps/drivers/robot_assembly.hpp"
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <stdexcept>
+
+#include "core/model/shell_mesh_plan.hpp"
+
+namespace ctrfe::drivers {
+
+namespace {
+
+using Vec3 = Eigen::Vector3d;
+
+/// The tube meshed in its stress-free shape, its base at z = base_z, its rings turned by the
+/// tube's base rotation about the base tangent.
+mesh::ShellMesh robot_tube_mesh(const Tube& tube, const ShellOptions& o) {
+  mesh::ShellMesh m = mesh::build_tube_mesh(tube_mesh_spec(tube, o));
+  const Eigen::Matrix3d R = Eigen::AngleAxisd(tube.base_rotation, Vec3::UnitZ()).matrix();
+  for (std::size_t n = 0; n < m.nodes(); ++n) {
+    const Vec3 x = R * Vec3(m.x(n, 0), m.x(n, 1), m.x(n, 2)) + Vec3(0, 0, tube.base_position);
+    const Vec3 d = R * Vec3(m.director(n, 0), m.director(n, 1), m.director(n, 2));
+    for (std::size_t k = 0; k < 3; ++k) {
+      m.x(n, k) = x(long(k));
+      m.director(n, k) = d(long(k));
+    }
+  }
+  return m;
+}
+
+std::unique_ptr<kernels::ShellSystem> clamped_shell(const mesh::ShellMesh& m, const Tube& tube) {
+  auto s = std::make_unique<kernels::ShellSystem>(
+      m.x, m.director, m.thickness, m.connectivity,
+      kernels::mitc4::Material{tube.material.youngs_modulus, tube.material.poisson_ratio});
+  for (const int n : m.node_sets.at("base"))
+    for (std::size_t d = 0; d < 5; ++d) s->fix(5 * std::size_t(n) + d);
+  return s;
+}
+
+}  // namespace
+
+void straighten(kernels::ShellSystem& shell, const mesh::ShellMesh& mesh,
+                const std::vector<Segment>& segments, double base_z, double base_rotation) {
+  const Eigen::Matrix3d Rz = Eigen::AngleAxisd(base_rotation, Vec3::UnitZ()).matrix();
+  for (std::size_t n = 0; n < mesh.nodes(); ++n) {
+    const double s = mesh.arc_length(n);
+    const mesh::CentrelineFrame f = mesh::centreline_frame(segments, s);
+    // M takes the unturned frame (normal, binormal, tangent) at s to (x, y, z); conjugated by
+    // the base rotation it takes the turned tube's frame to the turned straight tube's.
+    Eigen::Matrix3d M;
+    M.row(0) = f.normal.transpose();
+    M.row(1) = f.binormal.transpose();
+    M.row(2) = f.tangent.transpose();
+    const Vec3 centre = Rz * f.point + Vec3(0, 0, base_z);
+    shell.move_node(n, Rz * M * Rz.transpose(), centre, Vec3(0.0, 0.0, base_z + s) - centre);
+  }
+}
+
+AssembledRobot straighten_robot(const Scene& scene, const RobotAssemblyOptions& options) {
+  if (scene.tubes.size() != 2)
+    throw std::invalid_argument("assemble_robot: a scene of two tubes, not " +
+                                std::to_string(scene.tubes.size()));
+  const Tube &to = scene.tubes[0], &ti = scene.tubes[1];
+  AssembledRobot r;
+  r.outer_mesh = robot_tube_mesh(to, scene.shell);
+  r.inner_mesh = robot_tube_mesh(ti, scene.shell);
+  r.outer = clamped_shell(r.outer_mesh, to);
+  r.inner = clamped_shell(r.inner_mesh, ti);
+  for (const Tube* t : {&to, &ti})
+    for (const Segment& seg : t->segments)
+      if (seg.kind == SegmentKind::curved)
+        r.straightening_strain =
+            std::max(r.straightening_strain, 0.5 * t->outer_diameter / seg.radius);
+  straighten(*r.outer, r.outer_mesh, to.segments, to.base_position, to.base_rotation);
+  straighten(*r.inner, r.inner_mesh, ti.segments, ti.base_position, ti.base_rotation);
+  r.pair = std::make_unique<contact::TubePairSystem>(*r.outer, r.outer_mesh, *r.inner, r.inner_mesh,
+                                                     options.contact);
+  contact::TubePairSystem& pair = *r.pair;
+  r.straight_energy = pair.evaluate(false);
+  const std::size_t n = pair.dofs();
+  const contact::TubePairSystem::Vector zero("assembly::zero", n);
+  r.hold = contact::TubePairSystem::Vector("assembly::hold", n);
+  pair.residual(zero, r.hold);
+  return r;
+}
+
+void release_robot(AssembledRobot& r, const RobotAssemblyOptions& options) {
+  const contact::TubePairSystem::Vector hold = r.hold;
+  const auto load = [&hold](double mu, const contact::TubePairSystem::Vector& f) {
+    for (std::size_t k = 0; k < f.size(); ++k) f(k) = (1.0 - mu) * hold(k);
+  };
+  r.release = contact::solve_tube_pair_static(*r.pair, load, {}, options.release);
+  if (!r.release.converged)
+    throw std::runtime_error("the assembly's release did not converge: " + r.release.message);
+  r.assembled_energy = r.pair->evaluate(false);
+}
+
+AssembledRobot assemble_robot(const Scene& scene, const RobotAssemblyOptions& options) {
+  AssembledRobot r = straighten_robot(scene, options);
+  release_robot(r, options);
+  return r;
+}
+
+}  // namespace ctrfe::drivers
