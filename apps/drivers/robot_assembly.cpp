@@ -13,19 +13,12 @@ namespace {
 
 using Vec3 = Eigen::Vector3d;
 
-/// The tube meshed in its stress-free shape, its base at z = base_z, its rings turned by the
-/// tube's base rotation about the base tangent.
+/// The tube meshed in its stress-free shape, its rings turned by the tube's base rotation about
+/// the base tangent, its base at z = base_position.
 mesh::ShellMesh robot_tube_mesh(const Tube& tube, const ShellOptions& o) {
   mesh::ShellMesh m = mesh::build_tube_mesh(tube_mesh_spec(tube, o));
-  const Eigen::Matrix3d R = Eigen::AngleAxisd(tube.base_rotation, Vec3::UnitZ()).matrix();
-  for (std::size_t n = 0; n < m.nodes(); ++n) {
-    const Vec3 x = R * Vec3(m.x(n, 0), m.x(n, 1), m.x(n, 2)) + Vec3(0, 0, tube.base_position);
-    const Vec3 d = R * Vec3(m.director(n, 0), m.director(n, 1), m.director(n, 2));
-    for (std::size_t k = 0; k < 3; ++k) {
-      m.x(n, k) = x(long(k));
-      m.director(n, k) = d(long(k));
-    }
-  }
+  mesh::move_rigidly(m, Eigen::AngleAxisd(tube.base_rotation, Vec3::UnitZ()).matrix(),
+                     Vec3(0, 0, tube.base_position));
   return m;
 }
 
@@ -33,12 +26,16 @@ std::unique_ptr<kernels::ShellSystem> clamped_shell(const mesh::ShellMesh& m, co
   auto s = std::make_unique<kernels::ShellSystem>(
       m.x, m.director, m.thickness, m.connectivity,
       kernels::mitc4::Material{tube.material.youngs_modulus, tube.material.poisson_ratio});
-  for (const int n : m.node_sets.at("base"))
-    for (std::size_t d = 0; d < 5; ++d) s->fix(5 * std::size_t(n) + d);
+  clamp_base(*s, m);
   return s;
 }
 
 }  // namespace
+
+void clamp_base(kernels::ShellSystem& shell, const mesh::ShellMesh& mesh) {
+  for (const int n : mesh.node_sets.at("base"))
+    for (std::size_t d = 0; d < 5; ++d) shell.fix(5 * std::size_t(n) + d);
+}
 
 void straighten(kernels::ShellSystem& shell, const mesh::ShellMesh& mesh,
                 const std::vector<Segment>& segments, double base_z, double base_rotation) {

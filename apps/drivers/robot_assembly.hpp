@@ -28,6 +28,9 @@
 
 namespace ctrfe::drivers {
 
+/// Fixes every DOF of the mesh's base ring ("base" node set): a clamped base.
+void clamp_base(kernels::ShellSystem& shell, const mesh::ShellMesh& mesh);
+
 /// Places every node of `shell` (meshed by build_tube_mesh along `segments`, then turned by
 /// base_rotation about +z and moved to z = base_z) on the straight tube of the same arc length:
 /// the ring at s goes to z = base_z + s, its directors turned with the centreline frame. The

@@ -67,20 +67,6 @@ mesh::ShellMesh tube_mesh(const Tube& tube, const ShellOptions& o) {
   return mesh::build_tube_mesh(tube_mesh_spec(tube, o));
 }
 
-/// Turns the mesh rigidly about the base tangent (+z through the origin): the stress-free state
-/// at the run's first input angle.
-void turn_mesh(mesh::ShellMesh& m, double angle) {
-  const Mat3 r = Eigen::AngleAxisd(angle, Vec3::UnitZ()).matrix();
-  for (std::size_t n = 0; n < m.x.extent(0); ++n) {
-    const Vec3 x = r * Vec3(m.x(n, 0), m.x(n, 1), m.x(n, 2));
-    const Vec3 d = r * Vec3(m.director(n, 0), m.director(n, 1), m.director(n, 2));
-    for (std::size_t k = 0; k < 3; ++k) {
-      m.x(n, k) = x(Eigen::Index(k));
-      m.director(n, k) = d(Eigen::Index(k));
-    }
-  }
-}
-
 SeriesColumn& column(RunResult& r, const std::string& name, const std::string& unit) {
   for (SeriesColumn& c : r.time_series)
     if (c.name == name) return c;
@@ -129,7 +115,10 @@ RunResult run_shell(const Scene& scene, const ShellRunControl& control) {
   const double start_deg = legs.front().a0_deg;
 
   mesh::ShellMesh m = tube_mesh(tube, o);
-  turn_mesh(m, tube.base_rotation + start_deg * kDeg);
+  // Turned rigidly about the base tangent: the stress-free state at the run's first input angle.
+  mesh::move_rigidly(
+      m, Eigen::AngleAxisd(tube.base_rotation + start_deg * kDeg, Vec3::UnitZ()).matrix(),
+      Vec3::Zero());
   ShellSystem shell(m.x, m.director, m.thickness, m.connectivity,
                     mitc4::Material{tube.material.youngs_modulus, tube.material.poisson_ratio});
   ShellDynamics sys(shell,

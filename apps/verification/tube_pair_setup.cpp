@@ -39,10 +39,7 @@ ShellSystem make_shell(const mesh::ShellMesh& m, kernels::mitc4::Material materi
   return ShellSystem(m.x, m.director, m.thickness, m.connectivity, material);
 }
 
-void clamp_base(ShellSystem& s, const mesh::ShellMesh& m) {
-  for (int n : m.node_sets.at("base"))
-    for (std::size_t d = 0; d < 5; ++d) s.fix(5 * static_cast<std::size_t>(n) + d);
-}
+void clamp_base(ShellSystem& s, const mesh::ShellMesh& m) { drivers::clamp_base(s, m); }
 
 void straighten(ShellSystem& s, const mesh::ShellMesh& m, const std::vector<Segment>& segments) {
   drivers::straighten(s, m, segments);

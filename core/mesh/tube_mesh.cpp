@@ -128,6 +128,18 @@ std::vector<double> ring_positions(double length, int n, double grading) {
 
 }  // namespace
 
+void move_rigidly(ShellMesh& m, const Eigen::Matrix3d& R, const Eigen::Vector3d& shift) {
+  for (std::size_t n = 0; n < m.nodes(); ++n) {
+    const Eigen::Vector3d x = R * Eigen::Vector3d(m.x(n, 0), m.x(n, 1), m.x(n, 2)) + shift;
+    const Eigen::Vector3d d =
+        R * Eigen::Vector3d(m.director(n, 0), m.director(n, 1), m.director(n, 2));
+    for (std::size_t k = 0; k < 3; ++k) {
+      m.x(n, k) = x(Eigen::Index(k));
+      m.director(n, k) = d(Eigen::Index(k));
+    }
+  }
+}
+
 CentrelineFrame centreline_frame(const std::vector<Segment>& segments, double s) {
   const auto starts = segment_starts(segments, "centreline_frame");
   const double length = starts.back().s;

@@ -138,6 +138,10 @@ struct StructuredGrid {
 ///         n_axial[i], grading, or a mesh too large for int node indices).
 ShellMesh build_tube_mesh(const TubeMeshSpec& spec);
 
+/// Moves the mesh rigidly: x <- R x + shift, director <- R director (R a rotation). Where a run
+/// places a tube meshed from its base at the origin (its base rotation, its base position).
+void move_rigidly(ShellMesh& m, const Eigen::Matrix3d& R, const Eigen::Vector3d& shift);
+
 /// Centreline point [mm] and unit frame (tangent T, normal N, binormal B = T x N) at arc length s.
 struct CentrelineFrame {
   Eigen::Vector3d point, tangent, normal, binormal;

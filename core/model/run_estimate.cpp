@@ -54,9 +54,9 @@ RunEstimate shell(const Scene& scene) {
   const ShellOptions& o = scene.shell;
   const bool quadratic = o.element == "mitc6";
   const double around = quadratic ? 2.0 * o.n_circ : double(o.n_circ);
-  const double stations = double(plan_shell_mesh(scene).nodes) / around;  // all tubes
   RunEstimate e;
-  e.nodes = around * stations;
+  e.nodes = double(plan_shell_mesh(scene).nodes);  // all tubes
+  const double stations = e.nodes / around;        // rings (quad4) or stations (tri6)
   e.states = directions(a) * grid_states(a);
   // A banded factor: each node's DOFs couple to two stations of DOFs on either side.
   const double factor_bytes = o.linear_solver == "direct" ? kShellDofsPerNode * 2.0 * around *

@@ -54,19 +54,6 @@ Pair curved_pair(ElementType type, int n_circ, int n_axial) {
   return p;
 }
 
-// Rigid motion x -> R x + t, V -> R V of a mesh's current state (in place).
-void move_rigidly(mesh::ShellMesh& m, const Eigen::Matrix3d& R, const Eigen::Vector3d& t) {
-  for (std::size_t i = 0; i < m.nodes(); ++i) {
-    const Eigen::Vector3d x(m.x(i, 0), m.x(i, 1), m.x(i, 2));
-    const Eigen::Vector3d v(m.director(i, 0), m.director(i, 1), m.director(i, 2));
-    const Eigen::Vector3d x2 = R * x + t, v2 = R * v;
-    for (int d = 0; d < 3; ++d) {
-      m.x(i, static_cast<std::size_t>(d)) = x2[d];
-      m.director(i, static_cast<std::size_t>(d)) = v2[d];
-    }
-  }
-}
-
 void expect_same_pairs(const BroadPhase& fcl, const ContactSurface& c, const ContactSurface& t) {
   const std::vector<CandidatePair> brute = brute_force_candidates(c, t, fcl.options());
   ASSERT_FALSE(brute.empty()) << "the configuration should have candidates";
@@ -87,7 +74,7 @@ void check_pair(Pair p, bool symmetric, const BroadPhaseOptions& opt) {
   }
   const Eigen::Matrix3d R =
       Eigen::AngleAxisd(0.03, Eigen::Vector3d(0.1, 0.2, 1.0).normalized()).toRotationMatrix();
-  move_rigidly(p.inner, R, Eigen::Vector3d(0.012, -0.004, 0.3));
+  mesh::move_rigidly(p.inner, R, Eigen::Vector3d(0.012, -0.004, 0.3));
   for (std::size_t i = 0; i < p.outer.nodes(); ++i) p.outer.x(i, 0) *= 0.995;  // an ovalisation
   s.outer_bore.update(p.outer.x, p.outer.director);
   s.inner_outside.update(p.inner.x, p.inner.director);
