@@ -50,6 +50,8 @@ ContactSurface::ContactSurface(const mesh::ShellMesh& mesh, SurfaceSide side)
   exec::deep_copy(free_edge_, free_edge_host_);
   y_ = exec::View<double**>("contact::surface_points", mesh.nodes(), 3);
   y_host_ = exec::create_mirror_view(y_);
+  normal_ = exec::View<double**>("contact::surface_normals", mesh.nodes(), 3);
+  normal_host_ = exec::create_mirror_view(normal_);
   update(mesh.x, mesh.director);
   compute_tributary_areas();
 }
@@ -94,16 +96,21 @@ void ContactSurface::update(const exec::View<const double**>& x,
   if (x.extent(0) != nodes() || V.extent(0) != nodes() || x.extent(1) != 3 || V.extent(1) != 3)
     throw std::invalid_argument("ContactSurface::update: x and V must be (" +
                                 std::to_string(nodes()) + ", 3)");
-  // y_a = x_a + sigma (t_a / 2) V_a: 3 flops per component, 72 bytes read per node.
-  const exec::View<double**> y = y_;
+  // y_a = x_a + sigma (t_a / 2) V_a, n_a = sigma V_a: 4 flops per component, 72 bytes read and
+  // 48 written per node.
+  const exec::View<double**> y = y_, n = normal_;
   const exec::View<double*> t = thickness_;
-  const double half_sign = 0.5 * sign();
+  const double sigma = sign();
   exec::parallel_for(
-      "contact::surface_points", nodes(), CTRFE_LAMBDA(x, V, y, t, half_sign)(std::size_t a) {
-        const double h = half_sign * t(a);
-        for (std::size_t d = 0; d < 3; ++d) y(a, d) = x(a, d) + h * V(a, d);
+      "contact::surface_points", nodes(), CTRFE_LAMBDA(x, V, y, n, t, sigma)(std::size_t a) {
+        const double h = 0.5 * sigma * t(a);
+        for (std::size_t d = 0; d < 3; ++d) {
+          y(a, d) = x(a, d) + h * V(a, d);
+          n(a, d) = sigma * V(a, d);
+        }
       });
   exec::deep_copy(y_host_, y_);  // for the broad phase and the host's readers
+  exec::deep_copy(normal_host_, normal_);
 }
 
 TubePairSurfaces::TubePairSurfaces(const mesh::ShellMesh& outer_tube,

@@ -59,7 +59,8 @@ class ContactSurface {
   /// @throws std::invalid_argument for an empty mesh or a non-positive thickness
   ContactSurface(const mesh::ShellMesh& mesh, SurfaceSide side);
 
-  /// Recomputes the surface nodes y_a = x_a + sigma (t_a / 2) V_a from the current state.
+  /// Recomputes the surface nodes y_a = x_a + sigma (t_a / 2) V_a and their contact normals
+  /// sigma V_a from the current state.
   /// @param[in] x  (node, xyz) current mid-surface positions [mm]
   /// @param[in] V  (node, xyz) current unit directors
   /// @throws std::invalid_argument if the extents are not (nodes(), 3)
@@ -81,13 +82,18 @@ class ContactSurface {
   Eigen::Vector3d point(std::size_t node) const {
     return {y_host_(node, 0), y_host_(node, 1), y_host_(node, 2)};
   }
+  /// (node, xyz) the nodes' contact normals sigma V_a (unit), current.
+  const exec::View<double**>& normals() const { return normal_; }
+  Eigen::Vector3d normal(std::size_t node) const {
+    return {normal_host_(node, 0), normal_host_(node, 1), normal_host_(node, 2)};
+  }
   /// The offset length sigma t_a / 2 [mm] of node a: dy_a/dV_a = offset(a) I.
   double offset(std::size_t node) const { return sign() * 0.5 * thickness_host_(node); }
   /// Mesh node of local node `a` of face `f`.
   int face_node(std::size_t f, int a) const { return conn_host_(f, static_cast<std::size_t>(a)); }
   /// Face f's current nodes and normal sign (on the host).
   Face face(std::size_t f) const {
-    return make_face(y_host_, conn_host_, free_edge_host_, f, type_, sign());
+    return make_face(y_host_, normal_host_, conn_host_, free_edge_host_, f, type_, sign());
   }
   /// Node a's share of the surface area in the reference configuration [mm^2] (the sum over the
   /// nodes is the surface's area): quad4, the consistent integral of its bilinear shape function
@@ -112,10 +118,12 @@ class ContactSurface {
   exec::View<int**> conn_;         // (face, local node) -> node
   exec::View<double*> thickness_;  // (node) wall [mm]
   exec::View<double**> y_;         // (node, xyz) surface positions [mm]
+  exec::View<double**> normal_;    // (node, xyz) contact normals sigma V
   exec::View<char*> free_edge_;    // (4 face + edge): the edge is used by this face only
   exec::View<int**>::HostMirror conn_host_;
   exec::View<double*>::HostMirror thickness_host_;
   exec::View<double**>::HostMirror y_host_;
+  exec::View<double**>::HostMirror normal_host_;
   exec::View<char*>::HostMirror free_edge_host_;
   std::vector<double> area_;  // (node) tributary area at the reference geometry [mm^2]
   double total_area_ = 0.0;

@@ -105,6 +105,10 @@ struct Face {
   int nodes = 4;
   Eigen::Matrix<double, 3, 6> y = Eigen::Matrix<double, 3, 6>::Zero();  ///< (xyz, local node)
   double sign = 1.0;  ///< contact normal = sign * (x_{,1} x x_{,2}) / |...|
+  /// The nodes' contact normals sigma V_a (unit; the shell's directors signed to the open side):
+  /// the continuous normal field of narrow_phase.hpp's project_along_normals. Zero where the
+  /// face was built from points alone.
+  Eigen::Matrix<double, 3, 6> n = Eigen::Matrix<double, 3, 6>::Zero();
   /// Edge e (face_edge(type, e)) is on the surface's free boundary (used by one face only): a
   /// closest point there means the contactor is off the target's edge, not at a kink.
   std::array<bool, 4> free_edge{};
@@ -117,19 +121,22 @@ struct Face {
   }
 };
 
-/// Face f of a surface from its point, connectivity and free-edge tables (Views or their host
-/// mirrors: (node, xyz), (face, local node), (4 face + edge)): what the narrow phase's kernel and
-/// ContactSurface::face both build.
-template <class Points, class Connectivity, class FreeEdges>
-Face make_face(const Points& y, const Connectivity& conn, const FreeEdges& free_edge, std::size_t f,
-               mesh::ElementType type, double sign) {
+/// Face f of a surface from its point, nodal normal, connectivity and free-edge tables (Views or
+/// their host mirrors: (node, xyz), (node, xyz), (face, local node), (4 face + edge)): what the
+/// narrow phase's kernel and ContactSurface::face both build.
+template <class Points, class Normals, class Connectivity, class FreeEdges>
+Face make_face(const Points& y, const Normals& normal, const Connectivity& conn,
+               const FreeEdges& free_edge, std::size_t f, mesh::ElementType type, double sign) {
   Face F;
   F.type = type;
   F.nodes = type == mesh::ElementType::quad4 ? 4 : 6;
   F.sign = sign;
   for (int a = 0; a < F.nodes; ++a) {
     const auto node = static_cast<std::size_t>(conn(f, static_cast<std::size_t>(a)));
-    for (int d = 0; d < 3; ++d) F.y(d, a) = y(node, static_cast<std::size_t>(d));
+    for (int d = 0; d < 3; ++d) {
+      F.y(d, a) = y(node, static_cast<std::size_t>(d));
+      F.n(d, a) = normal(node, static_cast<std::size_t>(d));
+    }
   }
   for (int e = 0; e < face_edges(type); ++e)
     F.free_edge[static_cast<std::size_t>(e)] = free_edge(4 * f + static_cast<std::size_t>(e)) != 0;

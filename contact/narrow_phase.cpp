@@ -53,6 +53,30 @@ bool is_degenerate(const FacePoint& p, double sine) {
   return !(l1 > 0.0 && l2 > 0.0) || p.x1.cross(p.x2).norm() <= sine * l1 * l2;
 }
 
+// A projection's fields at its last iterate (p evaluated at xi) with contact normal n, and its
+// status: outside once it left the face for good, else not_converged, else inside or outside by
+// the inside tolerance.
+void finish(Projection& out, const Eigen::Vector3d& y_s, const Face& face, const FacePoint& p,
+            const Eigen::Vector2d& xi, const Eigen::Vector3d& n, bool converged,
+            const ProjectionOptions& options) {
+  out.xi = xi;
+  out.point = p.x;
+  out.normal = n;
+  out.tangent1 = (p.x1 - p.x1.dot(n) * n).normalized();
+  out.tangent2 = n.cross(out.tangent1);
+  out.gap = n.dot(y_s - p.x);
+  out.distance = (y_s - p.x).norm();
+  out.outside_by = outside_distance(face.type, xi);
+  out.N = p.s.N;
+  if (out.outside_by > options.give_up_outside)
+    out.status = ProjectionStatus::outside;
+  else if (!converged)
+    out.status = ProjectionStatus::not_converged;
+  else
+    out.status = out.outside_by <= options.inside_tolerance ? ProjectionStatus::inside
+                                                            : ProjectionStatus::outside;
+}
+
 }  // namespace
 
 Projection project_point(const Eigen::Vector3d& y_s, const Face& face,
@@ -100,23 +124,7 @@ Projection project_point(const Eigen::Vector3d& y_s, const Face& face,
     if (outside_distance(face.type, xi) > options.give_up_outside) break;  // left the face
   }
   // The frame and gap at the last iterate (final re-evaluation: p is at xi).
-  const Eigen::Vector3d c = p.x1.cross(p.x2);
-  out.xi = xi;
-  out.point = p.x;
-  out.normal = face.sign * c.normalized();
-  out.tangent1 = p.x1.normalized();
-  out.tangent2 = out.normal.cross(out.tangent1);
-  out.gap = out.normal.dot(y_s - p.x);
-  out.distance = (y_s - p.x).norm();
-  out.outside_by = outside_distance(face.type, xi);
-  out.N = p.s.N;
-  if (out.outside_by > options.give_up_outside)
-    out.status = ProjectionStatus::outside;
-  else if (!converged)
-    out.status = ProjectionStatus::not_converged;
-  else
-    out.status = out.outside_by <= options.inside_tolerance ? ProjectionStatus::inside
-                                                            : ProjectionStatus::outside;
+  finish(out, y_s, face, p, xi, face.sign * p.x1.cross(p.x2).normalized(), converged, options);
   return out;
 }
 
@@ -187,6 +195,85 @@ Projection project_to_boundary(const Eigen::Vector3d& y_s, const Face& face,
   return out;
 }
 
+namespace {
+
+// The interpolated normal field at a face point: n = nbar / |nbar| and its derivatives
+// n_{,alpha} = (I - n n^T) nbar_{,alpha} / |nbar|. False where |nbar| vanishes.
+struct NormalField {
+  Eigen::Vector3d n, n1, n2;
+};
+bool normal_field(const Face& face, const ShapeValues& s, NormalField& f) {
+  const Eigen::Vector3d nbar =
+      face.n.leftCols(face.nodes) * Eigen::Map<const Eigen::VectorXd>(s.N.data(), face.nodes);
+  const double len = nbar.norm();
+  if (!(len > 1e-8)) return false;
+  f.n = nbar / len;
+  Eigen::Vector3d d1 = Eigen::Vector3d::Zero(), d2 = Eigen::Vector3d::Zero();
+  for (int a = 0; a < face.nodes; ++a) {
+    d1 += s.d1[static_cast<std::size_t>(a)] * face.n.col(a);
+    d2 += s.d2[static_cast<std::size_t>(a)] * face.n.col(a);
+  }
+  f.n1 = (d1 - f.n.dot(d1) * f.n) / len;
+  f.n2 = (d2 - f.n.dot(d2) * f.n) / len;
+  return true;
+}
+
+}  // namespace
+
+Projection project_along_normals(const Eigen::Vector3d& y_s, const Face& face,
+                                 const ProjectionOptions& options) {
+  Projection out;
+  out.nodes = face.nodes;
+  out.along_normals = true;
+  Eigen::Vector2d xi = face_centre(face.type);
+  FacePoint p = evaluate(face, xi);
+  NormalField nf;
+  const auto degenerate = [&] {
+    out.status = ProjectionStatus::degenerate;
+    out.xi = xi;
+    return out;
+  };
+  if (is_degenerate(p, options.degenerate_sine) || !normal_field(face, p.s, nf))
+    return degenerate();
+  double g = nf.n.dot(y_s - p.x);
+  // The face's size, for the gap's share of the convergence test (xi is O(1), g is in mm).
+  const double size = std::max(p.x1.norm(), p.x2.norm());
+  bool converged = false;
+  for (int it = 1; it <= options.max_iterations; ++it) {
+    out.iterations = it;
+    // R = y_s - x - g n; dR = -[b_1, b_2, n] (dxi, dg) with b_alpha = x_{,alpha} + g n_{,alpha}.
+    const Eigen::Vector3d R = y_s - p.x - g * nf.n;
+    Eigen::Matrix3d J;
+    J.col(0) = p.x1 + g * nf.n1;
+    J.col(1) = p.x2 + g * nf.n2;
+    J.col(2) = nf.n;
+    // The field must cross the face: n not (nearly) in the span of b_1, b_2.
+    if (!(std::abs(J.determinant()) > options.degenerate_sine * J.col(0).norm() * J.col(1).norm()))
+      return degenerate();
+    const Eigen::Vector3d dz = J.partialPivLu().solve(R);
+    Eigen::Vector2d dxi = dz.head<2>();
+    double dg = dz(2);
+    const double step = std::max(dxi.cwiseAbs().maxCoeff(), std::abs(dg) / size);
+    if (!std::isfinite(step)) break;
+    if (step > 0.5) {  // the trust region of project_point
+      dxi *= 0.5 / step;
+      dg *= 0.5 / step;
+    }
+    xi += dxi;
+    g += dg;
+    p = evaluate(face, xi);
+    if (is_degenerate(p, options.degenerate_sine) || !normal_field(face, p.s, nf))
+      return degenerate();
+    if (step <= options.tolerance) {
+      converged = true;
+      break;
+    }
+    if (outside_distance(face.type, xi) > options.give_up_outside) break;
+  }
+  finish(out, y_s, face, p, xi, nf.n, converged, options);
+  return out;
+}
+
 GapGradient gap_gradient(const Projection& p) {
   GapGradient g;
   g.count = 1 + p.nodes;
@@ -199,7 +286,7 @@ GapGradient gap_gradient(const Projection& p) {
 
 GapSecondVariation gap_second_variation(const Projection& p, const Face& face) {
   GapSecondVariation v;
-  if (p.status != ProjectionStatus::inside) return v;
+  if (p.status != ProjectionStatus::inside || p.along_normals) return v;
   v.valid = true;
   v.count = 1 + face.nodes;
   const ShapeValues s = shape_values(face.type, p.xi);
@@ -255,7 +342,7 @@ GapSecondVariation gap_second_variation(const Projection& p, const Face& face) {
 namespace {
 
 // A Projection packed for the narrow phase's kernel: its reals and integers in fixed slots.
-constexpr std::size_t kReals = 23, kInts = 7;
+constexpr std::size_t kReals = 23, kInts = 8;
 
 CTRFE_DEVICE_FUNCTION inline void pack(const Projection& p, const exec::View<double**>& real,
                                        const exec::View<int**>& ints, std::size_t i) {
@@ -276,6 +363,7 @@ CTRFE_DEVICE_FUNCTION inline void pack(const Projection& p, const exec::View<dou
   ints(i, 4) = static_cast<int>(p.status);
   ints(i, 5) = p.iterations;
   ints(i, 6) = p.nodes;
+  ints(i, 7) = p.along_normals ? 1 : 0;
 }
 
 Projection unpack(const exec::View<double**>::HostMirror& real,
@@ -300,6 +388,7 @@ Projection unpack(const exec::View<double**>::HostMirror& real,
   p.status = static_cast<ProjectionStatus>(ints(i, 4));
   p.iterations = ints(i, 5);
   p.nodes = ints(i, 6);
+  p.along_normals = ints(i, 7) != 0;
   return p;
 }
 
@@ -329,6 +418,7 @@ std::vector<NodeContact> closest_faces(const ContactSurface& contactor,
   const exec::View<double**> real("contact::narrow_real", nn, kReals);
   const exec::View<int**> ints("contact::narrow_ints", nn, kInts);
   const exec::View<double**> y_c = contactor.points(), y_t = target.points();
+  const exec::View<double**> n_t = target.normals();
   const exec::View<int**> conn = target.connectivity();
   const exec::View<char*> free_edge = target.free_edges();
   const mesh::ElementType type = target.type();
@@ -336,8 +426,8 @@ std::vector<NodeContact> closest_faces(const ContactSurface& contactor,
   const ProjectionOptions o = options;
   exec::parallel_for(
       "contact::narrow_phase", nn,
-      CTRFE_LAMBDA(nodes, first, faces, status, real, ints, y_c, y_t, conn, free_edge, type, sign,
-                   o)(std::size_t i) {
+      CTRFE_LAMBDA(nodes, first, faces, status, real, ints, y_c, y_t, n_t, conn, free_edge, type,
+                   sign, o)(std::size_t i) {
         const auto node = static_cast<std::size_t>(nodes(i));
         const Eigen::Vector3d y(y_c(node, 0), y_c(node, 1), y_c(node, 2));
         const double infinity = std::numeric_limits<double>::infinity();
@@ -348,7 +438,9 @@ std::vector<NodeContact> closest_faces(const ContactSurface& contactor,
         const auto end = static_cast<std::size_t>(first(i + 1));
         for (std::size_t k = begin; k < end; ++k) {
           const auto f = static_cast<std::size_t>(faces(k));
-          const Projection p = project_point(y, make_face(y_t, conn, free_edge, f, type, sign), o);
+          const Face face = make_face(y_t, n_t, conn, free_edge, f, type, sign);
+          const Projection p =
+              o.normal_field ? project_along_normals(y, face, o) : project_point(y, face, o);
           status(k) = static_cast<int>(p.status);
           ++candidates;
           switch (p.status) {
@@ -386,7 +478,7 @@ std::vector<NodeContact> closest_faces(const ContactSurface& contactor,
             if (st != ProjectionStatus::outside && st != ProjectionStatus::boundary) continue;
             const auto f = static_cast<std::size_t>(faces(k));
             const Projection p =
-                project_to_boundary(y, make_face(y_t, conn, free_edge, f, type, sign), o);
+                project_to_boundary(y, make_face(y_t, n_t, conn, free_edge, f, type, sign), o);
             if (p.status == ProjectionStatus::boundary && p.distance < best_boundary) {
               best_boundary = p.distance;
               best_face = faces(k);

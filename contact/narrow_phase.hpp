@@ -55,12 +55,17 @@ const char* to_string(ProjectionStatus s);
 
 struct ProjectionOptions {
   static constexpr bool kernel_value = true;  // plain numbers: the narrow phase's kernel takes it
-  double tolerance = 1e-13;  ///< stop when max |dxi| <= tolerance (xi is O(1))
+  double tolerance = 1e-13;                   ///< stop when max |dxi| <= tolerance (xi is O(1))
   int max_iterations = 30;
   double inside_tolerance = 1e-8;  ///< xi* within this of the boundary counts as inside
   /// |x_1 x x_2| <= degenerate_sine |x_1| |x_2| (or a zero tangent): degenerate
   double degenerate_sine = 1e-8;
   double give_up_outside = 2.0;  ///< stop iterating once xi is this far outside: `outside`
+  /// How closest_faces measures the gap: true, along the faces' continuous normal field
+  /// (project_along_normals: the contact force's direction varies continuously from face to
+  /// face); false, by the closest point of the faceted surface (project_point, then
+  /// project_to_boundary in the dead zones: the direction jumps at the faces' edges).
+  bool normal_field = true;
 };
 
 /// The result of projecting one point onto one face.
@@ -75,8 +80,9 @@ struct Projection {
   double distance = 0.0;    ///< |y_s - x(xi)| [mm] (= |g| at a converged projection)
   double outside_by = 0.0;  ///< outside_distance(xi) (0: inside)
   int iterations = 0;
-  int nodes = 0;              ///< face nodes
-  std::array<double, 6> N{};  ///< N_a(xi): the weights of the face nodes in x(xi)
+  int nodes = 0;               ///< face nodes
+  std::array<double, 6> N{};   ///< N_a(xi): the weights of the face nodes in x(xi)
+  bool along_normals = false;  ///< from project_along_normals (n the field's, not the face's)
 };
 
 /// Projects y_s onto the face (see the file comment). Never throws for a bad geometry: the status
@@ -99,6 +105,34 @@ Projection project_point(const Eigen::Vector3d& y_s, const Face& face,
 Projection project_to_boundary(const Eigen::Vector3d& y_s, const Face& face,
                                const ProjectionOptions& options = {});
 
+/// The point y_s projected onto the face along the face's continuous normal field instead of by
+/// its closest point: the nodal contact normals n_a (Face::n, the shell's signed directors) are
+/// interpolated by the face's shape functions, nbar(xi) = sum_a N_a(xi) n_a, n(xi) = nbar / |nbar|,
+/// and (xi*, g) solve the three equations
+///   y_s = x(xi) + g n(xi)
+/// by Newton on (xi, g) from the face's centre, the Jacobian [x_{,1} + g n_{,1}, x_{,2} + g n_{,2},
+/// n] exact (n_{,alpha} = (I - n n^T) nbar_{,alpha} / |nbar|), steps limited to 0.5 in xi.
+///
+/// Why: the directors are nodal, shared by the faces that meet at a node, so n(xi), x(xi) and
+/// hence g and n are continuous across every edge of the surface, where the faceted surface's
+/// normal jumps by the kink angle between neighbouring faces (1.6 deg between the curved tri6
+/// faces of an 8-around bore). A contact force along the closest point's normal then changes
+/// direction whenever a node's nearest face changes, and Newton cycles between the two; along
+/// n(xi) it does not. This is the smoothed ("averaged") master-surface normal of node-to-surface
+/// contact (Wriggers 2006, on smooth contact discretisations), with the
+/// shell's own directors as the nodal normals, so that no neighbour averaging is needed and the
+/// normal stays local to the face's nodes. On a flat face whose nodal normals are its normal the
+/// result is project_point's.
+///
+/// The force of a contact point acts along n at the contactor and -N_a n at the face's nodes, as
+/// gap_gradient gives it; with g = n . (y_s - x(xi*)) this is also the first-order variation of
+/// the gap for motions along n, but for a motion tangent to the face the exact variation picks up
+/// the angle between n and the face's own normal (small: the sag of the face over its size), which
+/// the Newton tangent leaves out (a linear rate of that order where contact is active). The
+/// status, iterations and fields are project_point's (distance = |y_s - x(xi*)| = |g|).
+Projection project_along_normals(const Eigen::Vector3d& y_s, const Face& face,
+                                 const ProjectionOptions& options = {});
+
 /// dg/d(surface node positions), from a projection: dg = sum_b coeff[b] n . dy_b with b = 0 the
 /// contactor node (coeff 1) and b = 1 .. nodes the face nodes (coeff -N_a).
 struct GapGradient {
@@ -115,20 +149,22 @@ GapGradient gap_gradient(const Projection& p);
 /// Computational Contact and Impact Mechanics, 2002, ch. 5). Columns 3 b + d: component d of
 /// surface point y_b, b = 0 the contactor, 1 .. nodes the face's nodes. With a_alpha = x_{,alpha},
 /// the metric m = [a_alpha . a_beta], kappa_alpha beta = n . x_{,alpha beta} and, since r = g n at
-/// the solution, H = m - g kappa (the projection's Hessian), the linearised tangency conditions give
+/// the solution, H = m - g kappa (the projection's Hessian), the linearised tangency conditions
+/// give
 ///   H dxi = A (dy_s - sum_a N_a dy_a) + g [sum_a N_{a,alpha} n . dy_a]_alpha,   A = [a_1, a_2]^T,
 /// and from n . a_alpha = 0, |n| = 1 with the total da_alpha = sum_a N_{a,alpha} dy_a +
 /// x_{,alpha beta} dxi^beta:
-///   dn = -a^alpha (sum_a N_{a,alpha} n . dy_a + kappa_alpha beta dxi^beta),  a^alpha = m^{alpha beta} a_beta.
+///   dn = -a^alpha (sum_a N_{a,alpha} n . dy_a + kappa_alpha beta dxi^beta),  a^alpha = m^{alpha
+///   beta} a_beta.
 /// The gap's Hessian follows from dg/dy_b = c_b n (c_0 = 1, c_a = -N_a(xi*)):
 ///   d2g / dy_b dy_c = n (dc_b/dy_c) + c_b dn/dy_c,   dc_a/dy_c = -N_{a,beta} dxi^beta/dy_c,
-/// symmetric. For `boundary` projections (an edge or a corner of the faceted target) nothing is
-/// returned (valid false): their normal follows the node-to-point direction and is left out of
-/// the tangents (docs/contact.md).
+/// symmetric. For `boundary` projections (an edge or a corner of the faceted target) and for
+/// project_along_normals' nothing is returned (valid false): their normal follows the node-to-point
+/// direction and is left out of the tangents (docs/contact.md).
 struct GapSecondVariation {
   bool valid = false;
-  int count = 0;  ///< 1 + face nodes
-  Eigen::Matrix<double, 2, 21> dxi = Eigen::Matrix<double, 2, 21>::Zero();     ///< dxi / dy
+  int count = 0;                                                                ///< 1 + face nodes
+  Eigen::Matrix<double, 2, 21> dxi = Eigen::Matrix<double, 2, 21>::Zero();      ///< dxi / dy
   Eigen::Matrix<double, 3, 21> dnormal = Eigen::Matrix<double, 3, 21>::Zero();  ///< dn / dy
   Eigen::Matrix<double, 21, 21> hessian = Eigen::Matrix<double, 21, 21>::Zero();  ///< d2g / dy2
 };

@@ -290,6 +290,7 @@ TubePairStaticReport solve_tube_pair_static(TubePairSystem& system,
                                                          .easy_iterations = options.grow_iterations,
                                                          .grow_after = 1});
   solvers::NewtonOutcome outcome;
+  const auto started = std::chrono::steady_clock::now();
   double mu = 0.0, target = 0.0;
   std::string contact_state;
   const solvers::PathOutcome path =
@@ -303,15 +304,29 @@ TubePairStaticReport solve_tube_pair_static(TubePairSystem& system,
         rep.last_residuals = outcome.residuals;
         rep.last_constraints = outcome.constraints;
         iterations = outcome.iterations;
+        const auto report = [&](bool accepted) {
+          if (!options.on_step) return;
+          options.on_step(TubePairStaticStep{
+              .load_factor = target,
+              .accepted = accepted,
+              .iterations = outcome.iterations,
+              .cuts = rep.cuts,
+              .residual = outcome.residuals.empty() ? 0.0 : outcome.residuals.back(),
+              .active = system.summary(options.active_threshold).active,
+              .seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - started)
+                             .count()});
+        };
         if (outcome.converged) {
           mu = target;
           ++rep.load_steps;
           rep.iterations_per_step.push_back(outcome.iterations);
+          report(true);
           return true;
         }
         contact_state = contact_diagnosis(system, options.active_threshold);
-        system.restore(saved);
         ++rep.cuts;
+        report(false);
+        system.restore(saved);
         return false;
       });
   rep.converged = path.completed;

@@ -65,6 +65,17 @@ enum class SaddlePreconditioner {
   schur_diagonal
 };
 
+/// One load step of solve_tube_pair_static, as on_step reports it.
+struct TubePairStaticStep {
+  double load_factor = 0.0;  ///< the step's target mu
+  bool accepted = false;
+  int iterations = 0;     ///< Newton iterations of this try
+  int cuts = 0;           ///< cuts so far, all steps
+  double residual = 0.0;  ///< ||r|| / force_scale at the try's last iterate
+  int active = 0;         ///< contact points with lambda > active_threshold
+  double seconds = 0.0;   ///< since the solve began
+};
+
 struct TubePairStaticOptions {
   int load_steps = 4;       ///< initial number of equal increments of mu
   double tolerance = 1e-8;  ///< on ||r|| / force_scale
@@ -90,6 +101,8 @@ struct TubePairStaticOptions {
   SaddlePreconditioner saddle_preconditioner = SaddlePreconditioner::schur_diagonal;
   /// Penalty law only: an open node may go at most this deep per Newton step (linearised) [mm].
   double penalty_step_limit = 0.01;
+  /// Called after every load step tried (accepted or cut), for progress reports.
+  std::function<void(const TubePairStaticStep&)> on_step;
 };
 
 struct TubePairStaticReport {

@@ -13,7 +13,9 @@
 
 #include "apps/drivers/robot_assembly.hpp"
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <exception>
@@ -53,6 +55,11 @@ int main(int argc, char** argv) {
       return 2;
     }
   }
+  options.release.on_step = [](const contact::TubePairStaticStep& s) {
+    std::fprintf(stderr, "  mu %.5f %s: %d Newton, residual %.2e, %d active, %d cuts, %.1f s\n",
+                 s.load_factor, s.accepted ? "accepted" : "cut", s.iterations, s.residual, s.active,
+                 s.cuts, s.seconds);
+  };
   try {
     exec::initialize(threads);
     const Scene scene = load_scene(argv[1], overrides);
@@ -74,6 +81,21 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "%s\n", e.what());
     }
     const auto t2 = clock::now();
+    if (!completed) {
+      // Where the contact force sits: the ten largest multipliers, by arc length and angle.
+      std::vector<contact::ContactPoint> cp = r.pair->contacts();
+      std::sort(cp.begin(), cp.end(),
+                [](const auto& a, const auto& b) { return a.lambda > b.lambda; });
+      for (std::size_t k = 0; k < std::min<std::size_t>(10, cp.size()); ++k) {
+        const contact::ContactPoint& c = cp[k];
+        const mesh::ShellMesh& m = c.role == 0 ? r.inner_mesh : r.outer_mesh;
+        const auto n = static_cast<std::size_t>(c.node);
+        std::fprintf(stderr,
+                     "  lambda %.4g N at %s node %d, s = %.2f mm, angle %.1f deg, gap %.3g mm\n",
+                     c.lambda, c.role == 0 ? "inner" : "outer", c.node, m.arc_length(n),
+                     std::atan2(m.x(n, 1), m.x(n, 0)) * 180 / 3.141592653589793, c.gap);
+      }
+    }
     const double s_straight = std::chrono::duration<double>(t1 - t0).count();
     const double s_release = std::chrono::duration<double>(t2 - t1).count();
     std::printf(

@@ -44,7 +44,8 @@ struct RobotAssemblyOptions {
   /// The residual is judged against the holding forces, whose rounding floor in a straightened
   /// shell (membrane stiffness times eps |x| against bending forces) is near 1e-6 of them
   /// (robot C, coarse: 9.1e-7 to 9.6e-7, where Newton stalls): 1e-5 is above it.
-  contact::TubePairStaticOptions release{.load_steps = 8, .tolerance = 1e-5, .max_iterations = 40};
+  contact::TubePairStaticOptions release{
+      .load_steps = 8, .tolerance = 1e-5, .max_iterations = 40, .on_step = {}};
 };
 
 /// A two-tube robot after assembly: meshes, shells and the pair in their assembled state.

@@ -4,7 +4,9 @@
 // distance R cos(pi / n) - r), against dense sampling (curved tri6 face), the gap's linearisation
 // against central finite differences (face level, and through the contact surfaces' mid-surface
 // positions and directors), and the reported failures (outside the face, beyond the tube's end,
-// degenerate faces).
+// degenerate faces). The projection along the faces' normal field (project_along_normals): a
+// round trip from a known foot and gap, the closest point on flat faces, the exact clearance at
+// the bore's nodes, continuity across face edges, and its gap's derivative along the normal.
 
 #include <gtest/gtest.h>
 
@@ -136,6 +138,184 @@ TEST(NarrowPhase, FacetedCylinderQuad4GivesTheChordGap) {
       project_point(Vec3(r * std::cos(phi), r * std::sin(phi), z), bore.face(k * n + j));
   EXPECT_NEAR(e.gap, (R - r) * std::cos(kPi / n), 1e-13);
   EXPECT_EQ(e.status, ProjectionStatus::inside);  // on the edge: within inside_tolerance
+}
+
+// ---------------------------------------------------------------------------------------------
+// The projection along the normal field.
+
+const ProjectionOptions kFaceted{.normal_field = false};
+
+// Nodal normals for a face: the unit vectors `base` tilted by t_a (different at every node, so the
+// field is not constant and not the face's normal).
+void set_normals(Face& f, const Vec3& base, const std::vector<Vec3>& tilt) {
+  for (int a = 0; a < f.nodes; ++a)
+    f.n.col(a) = (base + tilt[static_cast<std::size_t>(a)]).normalized();
+}
+
+// The field n(xi) = sum N_a n_a / |...| and x(xi), written out here from the shape functions.
+void field_at(const Face& f, const Eigen::Vector2d& xi, Vec3& x, Vec3& n) {
+  const ShapeValues s = shape_values(f.type, xi);
+  x = n = Vec3::Zero();
+  for (int a = 0; a < f.nodes; ++a) {
+    x += s.N[static_cast<std::size_t>(a)] * f.y.col(a);
+    n += s.N[static_cast<std::size_t>(a)] * f.n.col(a);
+  }
+  n.normalize();
+}
+
+// Curved faces with tilted nodal normals: a warped quad and a tri6 whose mid-side nodes bulge.
+std::vector<Face> curved_faces_with_normals() {
+  const Plane P;
+  Face q = flat_quad(P, 1.0);
+  q.y.col(2) += 0.15 * P.n;  // warped
+  set_normals(q, P.n, {0.1 * P.e1, -0.05 * P.e2, 0.08 * P.e1 + 0.04 * P.e2, -0.1 * P.e1});
+  Face t = flat_tri6(P);
+  t.y.col(3) += 0.1 * P.n;
+  t.y.col(4) -= 0.05 * P.n;
+  set_normals(t, P.n,
+              {0.05 * P.e1, -0.1 * P.e2, 0.1 * P.e1, 0.02 * P.e2, -0.06 * P.e1, 0.07 * P.e2});
+  return {q, t};
+}
+
+TEST(NarrowPhase, NormalFieldProjectionRecoversAKnownFootAndGap) {
+  // y = x(xi*) + g* n(xi*) for feet inside each face and gaps on both sides: the projection must
+  // return xi*, g*, x(xi*) and n(xi*) (the three equations have that solution; Newton from the
+  // centre must find it). Coordinates O(1): 1e-12.
+  for (const Face& f : curved_faces_with_normals())
+    for (const Eigen::Vector2d& xi : {Eigen::Vector2d(0.2, 0.3), Eigen::Vector2d(0.05, 0.6)})
+      for (double g : {0.04, -0.02, 0.3}) {
+        const Eigen::Vector2d xis =
+            f.type == ElementType::quad4 ? Eigen::Vector2d(2 * xi - Eigen::Vector2d::Ones()) : xi;
+        Vec3 x, n;
+        field_at(f, xis, x, n);
+        const Projection p = project_along_normals(x + g * n, f);
+        ASSERT_EQ(p.status, ProjectionStatus::inside) << g;
+        EXPECT_TRUE(p.along_normals);
+        EXPECT_LT((p.xi - xis).norm(), 1e-12) << g;
+        EXPECT_NEAR(p.gap, g, 1e-12);
+        EXPECT_NEAR(p.distance, std::abs(g), 1e-12);
+        EXPECT_LT((p.point - x).norm(), 1e-12);
+        EXPECT_LT((p.normal - n).norm(), 1e-12);
+        EXPECT_LE(p.iterations, 10);
+        expect_frame(p);
+        EXPECT_FALSE(gap_second_variation(p, f).valid);  // no exact Hessian for the field's gap
+      }
+}
+
+TEST(NarrowPhase, NormalFieldOnAFlatFaceWithItsOwnNormalIsTheClosestPoint) {
+  // Constant nodal normals equal to a flat face's normal: the field is the face's normal and the
+  // projection along it is the orthogonal foot, as project_point gives it (1e-13, as there).
+  const Plane P;
+  const Vec3 foot = P.at(0.9, 0.55);
+  for (double sign : {1.0, -1.0}) {
+    Face q = flat_quad(P, sign);
+    set_normals(q, sign * P.n, std::vector<Vec3>(4, Vec3::Zero()));
+    const Projection a = project_along_normals(foot + 0.3 * P.n, q);
+    const Projection b = project_point(foot + 0.3 * P.n, q);
+    ASSERT_EQ(a.status, ProjectionStatus::inside);
+    EXPECT_LT((a.point - foot).norm(), 1e-13);
+    EXPECT_NEAR(a.gap, b.gap, 1e-13);
+    EXPECT_LT((a.xi - b.xi).norm(), 1e-13);
+    EXPECT_LT((a.normal - b.normal).norm(), 1e-13);
+  }
+  // Outside the face: flagged as project_point flags it.
+  Face q = flat_quad(P, 1.0);
+  set_normals(q, P.n, std::vector<Vec3>(4, Vec3::Zero()));
+  EXPECT_EQ(project_along_normals(P.at(2.5, 1.0) + 0.1 * P.n, q).status, ProjectionStatus::outside);
+}
+
+TEST(NarrowPhase, NormalFieldGivesTheCylindersClearanceAtTheBoresNodes) {
+  // The 16-around MITC4 bore (R = 1.11) of the faceted-cylinder test, its nodal normals the
+  // radial directors. A point at r = 1.095 on a node's angle lies on that node's director: the
+  // gap is the cylinders' R - r = 0.015 exactly (the closest point's is (R - r) cos(pi/16)); at a
+  // face's middle angle the field is radial by symmetry and the gap is the chord's
+  // R cos(pi/16) - r. 1e-13 as there.
+  const int n = 16;
+  const double R = 1.11, r = 1.095;
+  const mesh::ShellMesh m = straight_tube(1.22, 0.22, 10.0, n, 10, ElementType::quad4);
+  const ContactSurface bore(m, SurfaceSide::inner);
+  const int j = 3, k = 4;
+  const double z = 4.5;
+  const Face f = bore.face(static_cast<std::size_t>(k * n + j));
+  for (int end = 0; end < 2; ++end) {
+    const double phi = (j + end) * 2.0 * kPi / n;
+    const Projection p = project_along_normals(Vec3(r * std::cos(phi), r * std::sin(phi), z), f);
+    EXPECT_EQ(p.status, ProjectionStatus::inside);
+    EXPECT_NEAR(p.gap, R - r, 1e-13);
+    EXPECT_LT((p.normal + Vec3(std::cos(phi), std::sin(phi), 0.0)).norm(), 1e-13);
+  }
+  const double phim = (j + 0.5) * 2.0 * kPi / n;
+  const Projection c = project_along_normals(Vec3(r * std::cos(phim), r * std::sin(phim), z), f);
+  EXPECT_NEAR(c.gap, R * std::cos(kPi / n) - r, 1e-13);
+}
+
+TEST(NarrowPhase, NormalFieldIsContinuousAcrossFaceEdgesWhereTheFacesNormalJumps) {
+  // The 8-around MITC6 bore, 1 mm rings: points at r = 1.095 crossing the edge at a node angle
+  // phi_j (phi_j -+ delta, delta = 1e-7 rad), each projected onto the face that holds it (the
+  // least |g| of the inside projections over all faces). Along the normal field, gap and normal
+  // change by O(delta) across the edge (bounds 1e-6: the field's derivative is O(1) per radian);
+  // by the closest point the normal jumps by the kink between the two curved faces, about
+  // 1.6 deg = 0.028 (asserted > 0.01: the check can tell the two apart).
+  const int n = 8;
+  const double r = 1.095, delta = 1e-7;
+  const mesh::ShellMesh m = straight_tube(1.22, 0.22, 10.0, n, 10, ElementType::tri6);
+  const ContactSurface bore(m, SurfaceSide::inner);
+  const auto best = [&](const Vec3& y, bool field) {
+    Projection b;
+    double least = std::numeric_limits<double>::infinity();
+    for (std::size_t f = 0; f < bore.faces(); ++f) {
+      const Projection p =
+          field ? project_along_normals(y, bore.face(f)) : project_point(y, bore.face(f));
+      if (p.status == ProjectionStatus::inside && p.distance < least) {
+        least = p.distance;
+        b = p;
+      }
+    }
+    EXPECT_LT(least, 0.1);
+    return b;
+  };
+  for (int j : {0, 3})
+    for (double z : {4.3, 6.8}) {
+      const double phi = j * 2.0 * kPi / n;
+      const auto at = [&](double a) { return Vec3(r * std::cos(a), r * std::sin(a), z); };
+      const Projection a = best(at(phi - delta), true), b = best(at(phi + delta), true);
+      EXPECT_LT(std::abs(a.gap - b.gap), 1e-6) << j << " " << z;
+      EXPECT_LT((a.normal - b.normal).norm(), 1e-6) << j << " " << z;
+      const Projection fa = best(at(phi - delta), false), fb = best(at(phi + delta), false);
+      EXPECT_GT((fa.normal - fb.normal).norm(), 0.01) << j << " " << z;
+    }
+}
+
+TEST(NarrowPhase, NormalFieldGapVariesExactlyAlongTheNormal) {
+  // Moving the contactor by h n changes g by h, and moving face node a by h n changes it by
+  // -N_a h: the variation of y_s = x(xi) + g n(xi) at fixed nodal normals is
+  // [b_1, b_2, n] (dxi, dg) = dy_s - sum_a N_a dy_a (b_alpha = x_{,alpha} + g n_{,alpha}), so
+  // dg = q . (dy_s - sum_a N_a dy_a) with q . b_alpha = 0 and q . n = 1 exactly. gap_gradient's
+  // coefficients c_b n give those values along n (and leave out q's tangential part). Central
+  // differences, h = 1e-6: truncation O(h^2 |d2g|) ~ 1e-12, rounding 1e-16 / h ~ 1e-10: 1e-8.
+  for (const Face& f : curved_faces_with_normals()) {
+    Vec3 x, n;
+    const Eigen::Vector2d xi =
+        f.type == ElementType::quad4 ? Eigen::Vector2d(0.1, -0.3) : Eigen::Vector2d(0.3, 0.2);
+    field_at(f, xi, x, n);
+    const Vec3 y = x + 0.03 * n;
+    const Projection p = project_along_normals(y, f);
+    ASSERT_EQ(p.status, ProjectionStatus::inside);
+    const GapGradient G = gap_gradient(p);
+    const double h = 1e-6;
+    const double fd_s =
+        (project_along_normals(y + h * n, f).gap - project_along_normals(y - h * n, f).gap) /
+        (2 * h);
+    EXPECT_NEAR(fd_s, G.coeff[0] * G.normal.dot(n), 1e-8);
+    for (int a = 0; a < f.nodes; ++a) {
+      Face fp = f, fm = f;
+      fp.y.col(a) += h * n;
+      fm.y.col(a) -= h * n;
+      const double fd =
+          (project_along_normals(y, fp).gap - project_along_normals(y, fm).gap) / (2 * h);
+      EXPECT_NEAR(fd, G.coeff[static_cast<std::size_t>(a) + 1] * G.normal.dot(n), 1e-8) << a;
+    }
+  }
 }
 
 // The distance from y to a tri6 face by sampling the parametric triangle (an oracle independent of
@@ -334,7 +514,7 @@ TEST(NarrowPhase, GapLinearizationThroughSurfaces) {
   TubePairSurfaces s(outer, inner, false);
   const BroadPhase bp(s.inner_outside, s.outer_bore, {0.05, 0.0});
   const std::vector<NodeContact> nc =
-      closest_faces(s.inner_outside, s.outer_bore, bp.candidate_pairs());
+      closest_faces(s.inner_outside, s.outer_bore, bp.candidate_pairs(), kFaceted);
   // The node at phi = pi/12 (jj = 1) on station 9 (s = 4.5 mm): the centre of an outer cell, on
   // its diagonal; the 0.01 shift moves its foot 0.0024 rad off the diagonal, into one triangle.
   const int node = 9 * 24 + 1;
@@ -451,7 +631,8 @@ TEST(NarrowPhase, CurvedRobotPairEveryOverlapNodeFindsAFace) {
   // Robot C, MITC4 16 x 120, the inner tube's arc coinciding with the outer's (clearance 0.015):
   // the inner nodes sit exactly at the bore's vertices. On the bend's inner side the bore is convex
   // toward the contactor along the tube, so many nodes fall in the dead zone of every face and
-  // need project_to_boundary (the vertex: g = R - r exactly). Every node strictly inside the
+  // need project_to_boundary (the vertex: g = R - r exactly) by the closest point; along the
+  // normal field every node projects inside a face. Every node strictly inside the
   // overlap must find a face, with g between the chord value (R - r) cos(pi/16) = 0.01471 and R - r
   // = 0.015 (up to the bend's effect on the faces, O(r / 93) of g: bounds 0.0145 and 0.015 + 1e-9).
   mesh::TubeMeshSpec so, si;
@@ -470,24 +651,39 @@ TEST(NarrowPhase, CurvedRobotPairEveryOverlapNodeFindsAFace) {
   for (std::size_t i = 0; i < inner.nodes(); ++i) inner.x(i, 2) -= 18.0;
   TubePairSurfaces s(outer, inner, false);
   const BroadPhase bp(s.inner_outside, s.outer_bore, {0.05, 0.01});
-  const std::vector<NodeContact> nc =
-      closest_faces(s.inner_outside, s.outer_bore, bp.candidate_pairs());
-  int overlap = 0, inside = 0, boundary = 0;
-  for (const NodeContact& c : nc) {
-    const double arc = inner.arc_length(static_cast<std::size_t>(c.node));
-    if (arc < 18.0 + 1e-9 || arc > 168.0 - 1e-9) continue;  // the outer tube's end rings
-    ++overlap;
-    ASSERT_TRUE(c.found()) << "node " << c.node;
-    inside += c.projection.status == ProjectionStatus::inside;
-    boundary += c.projection.status == ProjectionStatus::boundary;
-    EXPECT_GE(c.projection.gap, 0.0145) << c.node;
-    EXPECT_LE(c.projection.gap, 0.015 + 1e-9) << c.node;
+  for (const bool field : {false, true}) {
+    ProjectionOptions o;
+    o.normal_field = field;
+    const std::vector<NodeContact> nc =
+        closest_faces(s.inner_outside, s.outer_bore, bp.candidate_pairs(), o);
+    int overlap = 0, inside = 0, boundary = 0;
+    for (const NodeContact& c : nc) {
+      const double arc = inner.arc_length(static_cast<std::size_t>(c.node));
+      if (arc < 18.0 + 1e-9 || arc > 168.0 - 1e-9) continue;  // the outer tube's end rings
+      ++overlap;
+      ASSERT_TRUE(c.found()) << "node " << c.node;
+      inside += c.projection.status == ProjectionStatus::inside;
+      boundary += c.projection.status == ProjectionStatus::boundary;
+      if (field) {
+        // Each inner node lies on a bore node's director (same arc length and angle, coaxial
+        // tori): the field's gap is R - r exactly (round-off of coordinates up to 150 mm).
+        EXPECT_NEAR(c.projection.gap, 0.015, 1e-10) << c.node;
+      } else {
+        EXPECT_GE(c.projection.gap, 0.0145) << c.node;
+        EXPECT_LE(c.projection.gap, 0.015 + 1e-9) << c.node;
+      }
+    }
+    std::printf(
+        "robot C MITC4 16x120, %s: %d overlap nodes, %d inside a face, %d at an edge/corner\n",
+        field ? "normal field" : "closest point", overlap, inside, boundary);
+    EXPECT_EQ(overlap, 16 * 119);
+    EXPECT_GT(inside, 0);
+    // The closest point needs the edges and corners of the dead zones; the field has none.
+    if (field)
+      EXPECT_EQ(boundary, 0);
+    else
+      EXPECT_GT(boundary, 0);
   }
-  std::printf("robot C MITC4 16x120: %d overlap nodes, %d inside a face, %d at an edge/corner\n",
-              overlap, inside, boundary);
-  EXPECT_EQ(overlap, 16 * 119);
-  EXPECT_GT(boundary, 0);
-  EXPECT_GT(inside, 0);
 }
 
 TEST(NarrowPhase, NodeBeyondTheOuterTubesEndProjectsOutsideEveryFace) {
@@ -500,25 +696,30 @@ TEST(NarrowPhase, NodeBeyondTheOuterTubesEndProjectsOutsideEveryFace) {
   for (std::size_t i = 0; i < inner.nodes(); ++i) inner.x(i, 2) += 0.03;
   TubePairSurfaces s(outer, inner, false);
   const BroadPhase bp(s.inner_outside, s.outer_bore, {0.05, 0.0});
-  const std::vector<NodeContact> nc =
-      closest_faces(s.inner_outside, s.outer_bore, bp.candidate_pairs());
-  int beyond = 0, along = 0;
-  for (const NodeContact& c : nc) {
-    const double z = s.inner_outside.point(static_cast<std::size_t>(c.node))[2];
-    if (z > 10.0) {
-      ++beyond;
-      EXPECT_FALSE(c.found()) << "node " << c.node;
-      EXPECT_EQ(c.projection.status, ProjectionStatus::outside);
-      EXPECT_GT(c.candidates, 0);
-    } else {
-      ++along;
-      EXPECT_TRUE(c.found()) << "node " << c.node;
-      // Nodes at the bore's node angles: g = (R - r) cos(pi/16), as in the faceted-cylinder test.
-      EXPECT_NEAR(c.projection.gap, 0.015 * std::cos(kPi / 16), 1e-12);
+  for (const bool field : {false, true}) {
+    ProjectionOptions o;
+    o.normal_field = field;
+    const std::vector<NodeContact> nc =
+        closest_faces(s.inner_outside, s.outer_bore, bp.candidate_pairs(), o);
+    int beyond = 0, along = 0;
+    for (const NodeContact& c : nc) {
+      const double z = s.inner_outside.point(static_cast<std::size_t>(c.node))[2];
+      if (z > 10.0) {
+        ++beyond;
+        EXPECT_FALSE(c.found()) << "node " << c.node;
+        EXPECT_EQ(c.projection.status, ProjectionStatus::outside);
+        EXPECT_GT(c.candidates, 0);
+      } else {
+        ++along;
+        EXPECT_TRUE(c.found()) << "node " << c.node;
+        // Nodes at the bore's node angles: g = (R - r) cos(pi/16) by the closest point, as in the
+        // faceted-cylinder test; R - r along the field (the node's director).
+        EXPECT_NEAR(c.projection.gap, field ? 0.015 : 0.015 * std::cos(kPi / 16), 1e-12);
+      }
     }
+    EXPECT_EQ(beyond, 16);      // exactly the ring at z = 10.03
+    EXPECT_EQ(along, 16 * 10);  // rings z = 0.03 .. 9.03
   }
-  EXPECT_EQ(beyond, 16);      // exactly the ring at z = 10.03
-  EXPECT_EQ(along, 16 * 10);  // rings z = 0.03 .. 9.03
 }
 
 TEST(NarrowPhase, DegenerateFacesAreReported) {

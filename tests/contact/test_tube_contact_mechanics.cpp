@@ -107,6 +107,7 @@ double barrier_potential(const TubePairSystem& pair) {
 //    N mm, 1e-4 U). The strain energy itself does not stay constant in this finite set-up: the
 //    contact point moves away from the outer tube's clamp by d, and the outer cantilever's energy
 //    grows like a^3 (3 d / a ~ 13 % for the outer at d = 0.5): Delta U / U is printed (6.6 %).
+// Contact by the closest point (ProjectionOptions::normal_field false).
 // The mu N friction case is tests/contact/test_tube_pair_dynamics.cpp's (friction acts on the
 // relative velocity: it needs the dynamics).
 TEST(TubeContactMechanics, FrictionlessAxialSlidingHasNoAxialResistance) {
@@ -118,7 +119,13 @@ TEST(TubeContactMechanics, FrictionlessAxialSlidingHasNoAxialResistance) {
     for (std::size_t d = 0; d < 5; ++d) p.so.fix(5 * static_cast<std::size_t>(n) + d);
   for (int n : p.inner_base())
     for (std::size_t d = 0; d < 5; ++d) p.si.fix(5 * static_cast<std::size_t>(n) + d);
-  TubePairSystem pair(p.so, p.mo, p.si, p.mi, pair_options());
+  // The closest-point gap: its contact force is the gradient of the barrier potential Phi, which
+  // the energy balance below needs. (The normal field's force, along the interpolated directors,
+  // is not a potential force: its balance misses by 1.6e-4 U here, of the order of the angle
+  // between the field and the faces' normals.)
+  TubePairOptions faceted = pair_options();
+  faceted.projection.normal_field = false;
+  TubePairSystem pair(p.so, p.mo, p.si, p.mi, faceted);
   const std::size_t off = pair.inner_offset();
   const std::vector<int>& tip = p.mi.node_sets.at("distal");
   auto load = [&](double mu, const Vector& f) {

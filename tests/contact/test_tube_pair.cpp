@@ -48,6 +48,9 @@ struct SmallPair {
   TubePairOptions options;
 
   SmallPair() {
+    // The closest-point gap, whose linearisation is exact: what these tests check (the normal
+    // field's gap and its approximate linearisation: test_narrow_phase.cpp).
+    options.projection.normal_field = false;
     options.eps_N = 1e-4;
     options.broad.search_radius = 0.2;
     // The inner nodes to the face centres: half a sector around, half an element plus one along.
