@@ -5,7 +5,7 @@
 /// fidelity with --set overrides (e.g. shell.mesh, tube lengths).
 ///
 ///   build/perf/robot_assembly SCENE [--set key=value]... [--threads N] [--load-steps K]
-///                             [--tolerance T] [--geometric-stiffness]
+///                             [--tolerance T] [--max-cuts C] [--geometric-stiffness]
 ///
 /// Prints the mesh, the straightened energy, then one JSON line: completed, wall seconds of the
 /// straightening and of the release, load steps, cuts, Newton iterations, the energies, and on
@@ -32,7 +32,7 @@ int main(int argc, char** argv) {
   if (argc < 2) {
     std::fprintf(stderr,
                  "usage: robot_assembly SCENE [--set key=value]... [--threads N] "
-                 "[--load-steps K] [--tolerance T] [--geometric-stiffness]\n");
+                 "[--load-steps K] [--tolerance T] [--max-cuts C] [--geometric-stiffness]\n");
     return 2;
   }
   std::vector<Override> overrides{{"scene.fidelity", "\"shell\""}};
@@ -46,6 +46,8 @@ int main(int argc, char** argv) {
       threads = std::atoi(argv[++i]);
     } else if (a == "--load-steps" && i + 1 < argc) {
       options.release.load_steps = std::atoi(argv[++i]);
+    } else if (a == "--max-cuts" && i + 1 < argc) {
+      options.release.max_cuts = std::atoi(argv[++i]);
     } else if (a == "--tolerance" && i + 1 < argc) {
       options.release.tolerance = std::atof(argv[++i]);
     } else if (a == "--geometric-stiffness") {
@@ -98,6 +100,9 @@ int main(int argc, char** argv) {
     }
     const double s_straight = std::chrono::duration<double>(t1 - t0).count();
     const double s_release = std::chrono::duration<double>(t2 - t1).count();
+    std::fprintf(stderr, "  last step's residuals:");
+    for (double h : r.release.last_residuals) std::fprintf(stderr, " %.3g", h);
+    std::fprintf(stderr, "\n");
     std::printf(
         "{\"scene\": \"%s\", \"completed\": %s, \"dofs\": %ld, \"straighten_s\": %.3f, "
         "\"release_s\": %.3f, \"load_steps\": %d, \"cuts\": %d, \"newton\": %ld, "

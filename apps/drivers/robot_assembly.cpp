@@ -3,6 +3,7 @@
 
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <cmath>
 #include <stdexcept>
 
 #include "core/model/shell_mesh_plan.hpp"
@@ -13,15 +14,6 @@ namespace {
 
 using Vec3 = Eigen::Vector3d;
 
-/// The tube meshed in its stress-free shape, its rings turned by the tube's base rotation about
-/// the base tangent, its base at z = base_position.
-mesh::ShellMesh robot_tube_mesh(const Tube& tube, const ShellOptions& o) {
-  mesh::ShellMesh m = mesh::build_tube_mesh(tube_mesh_spec(tube, o));
-  mesh::move_rigidly(m, Eigen::AngleAxisd(tube.base_rotation, Vec3::UnitZ()).matrix(),
-                     Vec3(0, 0, tube.base_position));
-  return m;
-}
-
 std::unique_ptr<kernels::ShellSystem> clamped_shell(const mesh::ShellMesh& m, const Tube& tube) {
   auto s = std::make_unique<kernels::ShellSystem>(
       m.x, m.director, m.thickness, m.connectivity,
@@ -31,6 +23,23 @@ std::unique_ptr<kernels::ShellSystem> clamped_shell(const mesh::ShellMesh& m, co
 }
 
 }  // namespace
+
+mesh::ShellMesh robot_tube_mesh(const Tube& tube, const ShellOptions& o, double mu) {
+  mesh::TubeMeshSpec spec = tube_mesh_spec(tube, o);
+  for (Segment& seg : spec.segments)
+    if (seg.kind == SegmentKind::curved) {
+      if (mu > 0.0) {
+        seg.radius /= mu;
+      } else {
+        seg.kind = SegmentKind::straight;
+        seg.radius = 0.0;
+      }
+    }
+  mesh::ShellMesh m = mesh::build_tube_mesh(spec);
+  mesh::move_rigidly(m, Eigen::AngleAxisd(tube.base_rotation, Vec3::UnitZ()).matrix(),
+                     Vec3(0, 0, tube.base_position));
+  return m;
+}
 
 void clamp_base(kernels::ShellSystem& shell, const mesh::ShellMesh& mesh) {
   for (const int n : mesh.node_sets.at("base"))
@@ -60,6 +69,9 @@ AssembledRobot straighten_robot(const Scene& scene, const RobotAssemblyOptions& 
                                 std::to_string(scene.tubes.size()));
   const Tube &to = scene.tubes[0], &ti = scene.tubes[1];
   AssembledRobot r;
+  r.outer_tube = to;
+  r.inner_tube = ti;
+  r.shell_options = scene.shell;
   r.outer_mesh = robot_tube_mesh(to, scene.shell);
   r.inner_mesh = robot_tube_mesh(ti, scene.shell);
   r.outer = clamped_shell(r.outer_mesh, to);
@@ -76,18 +88,27 @@ AssembledRobot straighten_robot(const Scene& scene, const RobotAssemblyOptions& 
   contact::TubePairSystem& pair = *r.pair;
   r.straight_energy = pair.evaluate(false);
   const std::size_t n = pair.dofs();
-  const contact::TubePairSystem::Vector zero("assembly::zero", n);
-  r.hold = contact::TubePairSystem::Vector("assembly::hold", n);
-  pair.residual(zero, r.hold);
+  const contact::TubePairSystem::Vector zero("assembly::zero", n), hold("assembly::hold", n);
+  pair.residual(zero, hold);
+  double sum = 0.0;
+  for (std::size_t k = 0; k < n; ++k) sum += hold(k) * hold(k);
+  r.holding_force = std::sqrt(sum);
   return r;
 }
 
 void release_robot(AssembledRobot& r, const RobotAssemblyOptions& options) {
-  const contact::TubePairSystem::Vector hold = r.hold;
-  const auto load = [&hold](double mu, const contact::TubePairSystem::Vector& f) {
-    for (std::size_t k = 0; k < f.size(); ++k) f(k) = (1.0 - mu) * hold(k);
+  const auto no_load = [](double, const contact::TubePairSystem::Vector& f) {
+    for (std::size_t k = 0; k < f.size(); ++k) f(k) = 0.0;
   };
-  r.release = contact::solve_tube_pair_static(*r.pair, load, {}, options.release);
+  const auto grow = [&r](double mu) {
+    const mesh::ShellMesh mo = robot_tube_mesh(r.outer_tube, r.shell_options, mu);
+    const mesh::ShellMesh mi = robot_tube_mesh(r.inner_tube, r.shell_options, mu);
+    r.outer->set_reference(mo.x, mo.director);
+    r.inner->set_reference(mi.x, mi.director);
+  };
+  contact::TubePairStaticOptions o = options.release;
+  if (!(o.force_scale > 0.0)) o.force_scale = r.holding_force;
+  r.release = contact::solve_tube_pair_static(*r.pair, no_load, grow, o);
   if (!r.release.converged)
     throw std::runtime_error("the assembly's release did not converge: " + r.release.message);
   r.assembled_energy = r.pair->evaluate(false);

@@ -7,16 +7,26 @@
 /// segments bending toward +x, the rings turned by base_rotation), then
 ///   1. straightened onto the common axis (x = y = 0), centred, its base ring clamped: the outer
 ///      tube's at the front plate, the inner tube's at its base behind it (the actuation unit);
-///   2. held there by the forces that make the straight state an equilibrium with contact on
-///      (f_hold = f_int - f_c at the straight state: the straightening moments, the barrier's
-///      small forces across the clearance);
-///   3. released: the load (1 - mu) f_hold as mu runs from 0 to 1 by the tube-pair statics
-///      (contact/tube_pair_static.hpp: Newton with the constraint-function contact, step cuts),
-///      to the bent equilibrium of the pair.
-/// Where the tubes have equal curvatures (robots B and C) the result is each tube's own
-/// stress-free shape, concentric; where they differ (robot A) the overlap takes the stiffness-
-/// weighted curvature of beam theory, (EI_o k_o + EI_i k_i) / (EI_o + EI_i), to within what the
-/// clearance lets the tubes keep of their own.
+///      held there, the straight state is in equilibrium with the holding forces f_int - f_c
+///      (the straightening moments at the ends of each curved segment, the barrier's small forces
+///      across the clearance);
+///   2. released, with contact on, by the tube-pair statics (contact/tube_pair_static.hpp:
+///      Newton with the constraint-function contact, step cuts) as mu runs from 0 to 1, to the
+///      bent equilibrium of the pair.
+/// The release grows each tube's natural curvature, mu kappa (its stress-free reference: the tube
+/// meshed with radii R / mu, straight at mu = 0), instead of scaling dead holding forces by
+/// (1 - mu). Both start at the same straight state and end at the same equilibrium; they differ
+/// in between. Dead holding forces are the straightening couples as fixed nodal forces: as the
+/// tips turn, a dead couple at the tip falls by the cosine of the turn while the couple where the
+/// inner tube's curve begins does not, and the difference bends the inner tube's straight
+/// transmission behind the front plate (robot C at mu = 0.3: 42 N mm, 0.14 mm of lateral motion
+/// at the plate, ten times the 0.015 mm clearance), so the tubes press at the bore's mouth and
+/// tip and Newton stalls. A grown curvature carries no load: tubes of equal curvature (robots B
+/// and C) stay concentric and stress-free all the way.
+/// Where the tubes have equal curvatures the result is each tube's own stress-free shape,
+/// concentric; where they differ (robot A) the overlap takes the stiffness-weighted curvature of
+/// beam theory, (EI_o k_o + EI_i k_i) / (EI_o + EI_i), to within what the clearance lets the
+/// tubes keep of their own.
 
 #include <memory>
 
@@ -41,15 +51,17 @@ void straighten(kernels::ShellSystem& shell, const mesh::ShellMesh& mesh,
 
 struct RobotAssemblyOptions {
   contact::TubePairOptions contact;
-  /// The residual is judged against the holding forces, whose rounding floor in a straightened
-  /// shell (membrane stiffness times eps |x| against bending forces) is near 1e-6 of them
-  /// (robot C, coarse: 9.1e-7 to 9.6e-7, where Newton stalls): 1e-5 is above it.
+  /// The residual is judged against the holding forces' norm, the force scale of the bending
+  /// (the rounding floor of a straightened shell's forces, membrane stiffness times eps |x|, is
+  /// near 1e-6 of it: robot C, coarse, 9.1e-7 to 9.6e-7): 1e-5 is above it.
   contact::TubePairStaticOptions release{
       .load_steps = 8, .tolerance = 1e-5, .max_iterations = 40, .on_step = {}};
 };
 
 /// A two-tube robot after assembly: meshes, shells and the pair in their assembled state.
 struct AssembledRobot {
+  Tube outer_tube, inner_tube;  ///< the scene's tubes
+  ShellOptions shell_options;   ///< the scene's [shell]
   mesh::ShellMesh outer_mesh, inner_mesh;
   std::unique_ptr<kernels::ShellSystem> outer, inner;
   std::unique_ptr<contact::TubePairSystem> pair;
@@ -58,19 +70,24 @@ struct AssembledRobot {
   /// (OD / 2) / radius (robot C: 1.33 / 93 = 1.43 %).
   double straightening_strain = 0.0;
   double straight_energy = 0.0;  ///< strain energy of both tubes held straight [N mm]
-  /// f_int - f_c at the straight state, masked: the holding forces (pair DOFs, outer first).
-  contact::TubePairSystem::Vector hold;
+  /// ||f_int - f_c|| at the straight state (free DOFs): the holding forces' norm [N], the
+  /// release's force scale.
+  double holding_force = 0.0;
   double assembled_energy = 0.0;  ///< after the release [N mm]
 };
 
-/// Stages 1 and 2: the meshes, the shells clamped and straightened, the pair, the holding
-/// forces (`hold`); straight_energy set.
+/// The tube's mesh in its stress-free shape at a fraction mu of its natural curvature (radii
+/// R / mu; mu = 0 straight), turned by the base rotation and placed at its base position.
+mesh::ShellMesh robot_tube_mesh(const Tube& tube, const ShellOptions& options, double mu = 1.0);
+
+/// Stage 1: the meshes, the shells clamped and straightened, the pair; straight_energy and
+/// holding_force set.
 /// @throws std::invalid_argument for a scene without exactly two tubes
 AssembledRobot straighten_robot(const Scene& scene, const RobotAssemblyOptions& options = {});
-/// Stage 3: releases the holding forces; release and assembled_energy set.
+/// Stage 2: grows both tubes' curvature from 0 to their own; release and assembled_energy set.
 /// @throws std::runtime_error when the release does not converge (the statics' diagnosis)
 void release_robot(AssembledRobot& robot, const RobotAssemblyOptions& options = {});
-/// All three stages.
+/// Both stages.
 AssembledRobot assemble_robot(const Scene& scene, const RobotAssemblyOptions& options = {});
 
 }  // namespace ctrfe::drivers

@@ -186,6 +186,28 @@ ShellSystem::ShellSystem(exec::View<double**> x0, exec::View<double**> director0
   with_element(nodes_per_element(), [&](auto npe) { store_reference<decltype(npe)::value>(); });
 }
 
+void ShellSystem::set_reference(const exec::View<double**>& x0,
+                                const exec::View<double**>& director0) {
+  const std::size_t n = nodes();
+  if (x0.extent(0) != n || director0.extent(0) != n || x0.extent(1) != 3 ||
+      director0.extent(1) != 3)
+    throw std::invalid_argument("ShellSystem::set_reference: x0 and director0 must be (" +
+                                std::to_string(n) + ", 3)");
+  x0_ = exec::View<double**>("shell::x0", n, 3);
+  d0_ = exec::View<double**>("shell::d0", n, 3);
+  const exec::View<double**> from_x = x0, from_d = director0, to_x = x0_, to_d = d0_;
+  exec::parallel_for(
+      "shell::set_reference", n, CTRFE_LAMBDA(from_x, from_d, to_x, to_d)(std::size_t i) {
+        set_row(to_x, i, row(from_x, i));
+        set_row(to_d, i, row(from_d, i).normalized());
+      });
+  host_.x0 = exec::create_mirror_view(x0_);
+  host_.d0 = exec::create_mirror_view(d0_);
+  exec::deep_copy(host_.x0, x0_);
+  exec::deep_copy(host_.d0, d0_);
+  with_element(nodes_per_element(), [&](auto npe) { store_reference<decltype(npe)::value>(); });
+}
+
 template <int N>
 void ShellSystem::store_reference() {
   using Reference = typename Element<N>::Reference;

@@ -81,6 +81,12 @@ class ShellSystem {
   void move_node(std::size_t node, const Eigen::Matrix3d& R, const Eigen::Vector3d& centre,
                  const Eigen::Vector3d& shift);
 
+  /// Replaces the stress-free reference geometry (positions x0 and directors, normalised here;
+  /// (node, xyz) each) and keeps the current state: the shell's natural shape changes under it,
+  /// as when a pre-curvature is grown from zero. The Views are copied, not shared.
+  /// @throws std::invalid_argument if the extents are not (nodes(), 3)
+  void set_reference(const exec::View<double**>& x0, const exec::View<double**>& director0);
+
   /// Current node position and director.
   Eigen::Vector3d position(std::size_t node) const;
   Eigen::Vector3d director(std::size_t node) const;
