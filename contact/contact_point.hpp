@@ -25,6 +25,9 @@ struct ContactPoint {
   /// The contactor node's tributary area of its contact surface [mm^2]
   /// (ContactSurface::tributary_area): what it receives of a force per unit area.
   double area = 0.0;
+  /// The point's weight (Projection::taper): 1 on the target, in (0, 1) at the fringe beyond its
+  /// free edge; the law's eps_N (or k_p) is scaled by it.
+  double taper = 1.0;
   bool found = false;
   /// Candidate faces the broad phase gave the node (0: out of the search radius). A node with
   /// candidates but no contact point projects outside every candidate face (off the target's

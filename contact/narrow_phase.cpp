@@ -19,6 +19,8 @@ const char* to_string(ProjectionStatus s) {
       return "boundary";
     case ProjectionStatus::outside:
       return "outside";
+    case ProjectionStatus::fringe:
+      return "fringe";
     case ProjectionStatus::not_converged:
       return "not_converged";
     case ProjectionStatus::degenerate:
@@ -274,6 +276,48 @@ Projection project_along_normals(const Eigen::Vector3d& y_s, const Face& face,
   return out;
 }
 
+namespace {
+
+// Whether every edge that xi lies beyond (by more than tol: a foot on an interior edge is on it)
+// is a free edge of the face, and the nearest point of the
+// parametric face (the quad's box clamp; the triangle's area coordinates clamped, then scaled
+// back onto the hypotenuse: continuous in xi, which is all the taper needs).
+bool beyond_free_edges_only(const Face& face, const Eigen::Vector2d& xi, double tol,
+                            Eigen::Vector2d& near) {
+  const auto free = [&](int e) { return face.free_edge[static_cast<std::size_t>(e)]; };
+  bool ok = true;
+  if (face.type == mesh::ElementType::quad4) {
+    // Edges 0 .. 3: eta = -1, xi = 1, eta = 1, xi = -1 (face_edge's corner order).
+    if (xi[1] < -1.0 - tol) ok = ok && free(0);
+    if (xi[0] > 1.0 + tol) ok = ok && free(1);
+    if (xi[1] > 1.0 + tol) ok = ok && free(2);
+    if (xi[0] < -1.0 - tol) ok = ok && free(3);
+    near = xi.cwiseMax(-1.0).cwiseMin(1.0);
+    return ok;
+  }
+  // Edges 0 .. 2: xi_2 = 0, xi_1 + xi_2 = 1, xi_1 = 0.
+  if (xi[1] < -tol) ok = ok && free(0);
+  if (xi[0] + xi[1] > 1.0 + tol) ok = ok && free(1);
+  if (xi[0] < -tol) ok = ok && free(2);
+  near = xi.cwiseMax(0.0);
+  if (near.sum() > 1.0) near /= near.sum();
+  return ok;
+}
+
+}  // namespace
+
+bool to_fringe(Projection& p, const Face& face, double band, double tol) {
+  if (!(band > 0.0) || !p.along_normals || p.status != ProjectionStatus::outside) return false;
+  Eigen::Vector2d near;
+  if (!beyond_free_edges_only(face, p.xi, tol, near)) return false;
+  const double distance = (p.point - face.combine(shape_values(face.type, near).N)).norm();
+  if (!(distance < band)) return false;
+  const double t = 1.0 - distance / band;
+  p.status = ProjectionStatus::fringe;
+  p.taper = t * t * (3.0 - 2.0 * t);
+  return p.taper > 0.0;
+}
+
 GapGradient gap_gradient(const Projection& p) {
   GapGradient g;
   g.count = 1 + p.nodes;
@@ -342,7 +386,7 @@ GapSecondVariation gap_second_variation(const Projection& p, const Face& face) {
 namespace {
 
 // A Projection packed for the narrow phase's kernel: its reals and integers in fixed slots.
-constexpr std::size_t kReals = 23, kInts = 8;
+constexpr std::size_t kReals = 24, kInts = 8;
 
 CTRFE_DEVICE_FUNCTION inline void pack(const Projection& p, const exec::View<double**>& real,
                                        const exec::View<int**>& ints, std::size_t i) {
@@ -360,6 +404,7 @@ CTRFE_DEVICE_FUNCTION inline void pack(const Projection& p, const exec::View<dou
   real(i, r++) = p.distance;
   real(i, r++) = p.outside_by;
   for (std::size_t a = 0; a < 6; ++a) real(i, r++) = p.N[a];
+  real(i, r++) = p.taper;
   ints(i, 4) = static_cast<int>(p.status);
   ints(i, 5) = p.iterations;
   ints(i, 6) = p.nodes;
@@ -385,6 +430,7 @@ Projection unpack(const exec::View<double**>::HostMirror& real,
   p.distance = real(i, r++);
   p.outside_by = real(i, r++);
   for (std::size_t a = 0; a < 6; ++a) p.N[a] = real(i, r++);
+  p.taper = real(i, r++);
   p.status = static_cast<ProjectionStatus>(ints(i, 4));
   p.iterations = ints(i, 5);
   p.nodes = ints(i, 6);
@@ -453,7 +499,8 @@ std::vector<NodeContact> closest_faces(const ContactSurface& contactor,
                 best = p;
               }
               break;
-            case ProjectionStatus::boundary:  // project_point never returns it
+            case ProjectionStatus::boundary:  // the projections never return these two
+            case ProjectionStatus::fringe:
             case ProjectionStatus::outside:
               if (best_inside == infinity && p.outside_by < best_outside) {
                 best_outside = p.outside_by;
@@ -469,7 +516,14 @@ std::vector<NodeContact> closest_faces(const ContactSurface& contactor,
               break;
           }
         }
-        if (best_inside == infinity) {
+        if (best_inside == infinity && o.normal_field) {
+          // No dead zones along the field; beyond the surface's free edge, the fringe.
+          if (best_face >= 0)
+            to_fringe(best,
+                      make_face(y_t, n_t, conn, free_edge, static_cast<std::size_t>(best_face),
+                                type, sign),
+                      o.free_edge_band, o.inside_tolerance);
+        } else if (best_inside == infinity) {
           // Dead zone of a convex edge or corner: the nearest interior edge point of the
           // candidates that projected outside.
           double best_boundary = infinity;

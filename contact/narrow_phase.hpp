@@ -42,10 +42,14 @@
 namespace ctrfe::contact {
 
 enum class ProjectionStatus {
-  inside,         ///< converged, xi* in the face (within inside_tolerance)
-  boundary,       ///< project_to_boundary: the closest point is on an interior edge or corner
-  outside,        ///< converged (or left the face for good) with xi* outside the face; from
-                  ///< project_to_boundary: the closest point is on the surface's free boundary
+  inside,    ///< converged, xi* in the face (within inside_tolerance)
+  boundary,  ///< project_to_boundary: the closest point is on an interior edge or corner
+  outside,   ///< converged (or left the face for good) with xi* outside the face; from
+             ///< project_to_boundary: the closest point is on the surface's free boundary
+  /// project_along_normals: xi* outside the face across free edges only (the surface's end), by
+  /// less than ProjectionOptions::free_edge_band: a contact point whose weight (Projection::taper)
+  /// fades to zero across the band
+  fringe,
   not_converged,  ///< Newton did not converge in max_iterations
   degenerate      ///< the face has no tangent plane (zero or parallel tangents) where evaluated
 };
@@ -66,6 +70,17 @@ struct ProjectionOptions {
   /// face); false, by the closest point of the faceted surface (project_point, then
   /// project_to_boundary in the dead zones: the direction jumps at the faces' edges).
   bool normal_field = true;
+  /// With the normal field: beyond a free edge of the target (the end of a tube), a contactor
+  /// whose foot x(xi*) on the face's extension lies within this distance [mm] of the face keeps a
+  /// contact point (status `fringe`) of weight taper = 3 t^2 - 2 t^3, t = 1 - distance / band, so
+  /// that its force fades smoothly to zero over the lip instead of vanishing as the node crosses
+  /// the edge (a jump Newton cannot converge through where the tubes press at the bore's mouth).
+  /// Less than the broad phase's search radius (TubePairSystem checks), so that a node leaves the
+  /// candidates only after its weight is zero. 0 (the default): no fringe. The robot assembly
+  /// uses 0.05 mm (apps/drivers/robot_assembly.hpp). The taper's own variation is not in the
+  /// tangent: a ring dragged out of the bore under load (test_tube_pair_dynamics.cpp's drag
+  /// case) made the time steps cut without end with it on.
+  double free_edge_band = 0.0;
 };
 
 /// The result of projecting one point onto one face.
@@ -83,6 +98,9 @@ struct Projection {
   int nodes = 0;               ///< face nodes
   std::array<double, 6> N{};   ///< N_a(xi): the weights of the face nodes in x(xi)
   bool along_normals = false;  ///< from project_along_normals (n the field's, not the face's)
+  /// The contact point's weight in (0, 1]: 1 on the face, less at the `fringe` (the law's
+  /// regularisation, eps_N or k_p, is scaled by it).
+  double taper = 1.0;
 };
 
 /// Projects y_s onto the face (see the file comment). Never throws for a bad geometry: the status
@@ -132,6 +150,13 @@ Projection project_to_boundary(const Eigen::Vector3d& y_s, const Face& face,
 /// status, iterations and fields are project_point's (distance = |y_s - x(xi*)| = |g|).
 Projection project_along_normals(const Eigen::Vector3d& y_s, const Face& face,
                                  const ProjectionOptions& options = {});
+
+/// An `outside` projection along the normal field whose xi* lies beyond free edges of the face
+/// only (by more than tol beyond any edge it counts as crossing), its foot x(xi*) within `band`
+/// [mm] of the face (measured to the nearest parametric point of the face): made `fringe`, with
+/// taper = 3 t^2 - 2 t^3, t = 1 - distance / band (1 with zero slope at the edge, 0 at the band's
+/// end). Returns whether it did; p unchanged otherwise.
+bool to_fringe(Projection& p, const Face& face, double band, double tol);
 
 /// dg/d(surface node positions), from a projection: dg = sum_b coeff[b] n . dy_b with b = 0 the
 /// contactor node (coeff 1) and b = 1 .. nodes the face nodes (coeff -N_a).
@@ -183,10 +208,12 @@ struct NodeContact {
   int candidates = 0;     ///< candidate faces examined
   int degenerate = 0;     ///< of which degenerate
   int not_converged = 0;  ///< of which not converged
-  /// Whether the node has a usable contact point (inside a face, or on an interior edge/corner).
+  /// Whether the node has a usable contact point (inside a face, on an interior edge/corner, or
+  /// at the fringe beyond a free edge).
   bool found() const {
     return face >= 0 && (projection.status == ProjectionStatus::inside ||
-                         projection.status == ProjectionStatus::boundary);
+                         projection.status == ProjectionStatus::boundary ||
+                         projection.status == ProjectionStatus::fringe);
   }
 };
 

@@ -116,9 +116,9 @@ double TubePairDynamics::contact_energy() const {
   for (const ContactPoint& p : pair_.contacts()) {
     if (!p.found) continue;
     if (o.law == ContactLaw::constraint_function) {
-      if (p.gap > 0.0) e -= o.eps_N * std::log(p.gap / o.broad.search_radius);
+      if (p.gap > 0.0) e -= p.taper * o.eps_N * std::log(p.gap / o.broad.search_radius);
     } else if (p.gap < 0.0) {
-      e += 0.5 * o.penalty_stiffness * p.gap * p.gap;
+      e += 0.5 * p.taper * o.penalty_stiffness * p.gap * p.gap;
     }
   }
   return e;

@@ -64,6 +64,10 @@ TubePairSystem::TubePairSystem(kernels::ShellSystem& outer, const mesh::ShellMes
   if (!(options_.eps_N > 0.0)) throw std::invalid_argument("TubePairSystem: eps_N must be > 0");
   if (options_.law == ContactLaw::penalty && !(options_.penalty_stiffness > 0.0))
     throw std::invalid_argument("TubePairSystem: penalty_stiffness must be > 0");
+  if (!(options_.projection.free_edge_band >= 0.0 &&
+        options_.projection.free_edge_band < options_.broad.search_radius))
+    throw std::invalid_argument(
+        "TubePairSystem: projection.free_edge_band must be in [0, broad.search_radius)");
   surfaces_ = std::make_unique<TubePairSurfaces>(outer_mesh, inner_mesh, options_.symmetric);
   const std::size_t points = inner.nodes() + (options_.symmetric ? outer.nodes() : 0);
   lambda_.assign(points, 0.0);
@@ -85,16 +89,18 @@ bool TubePairSystem::is_fixed(std::size_t dof) const {
   return dof < outer_.dofs() ? outer_.is_fixed(dof) : inner_.is_fixed(dof - outer_.dofs());
 }
 
-ConstraintFunction TubePairSystem::law_function(double g, double lambda) const {
+ConstraintFunction TubePairSystem::law_function(const ContactPoint& p) const {
   if (options_.law == ContactLaw::constraint_function)
-    return constraint_function(g, lambda, options_.eps_N);
-  const PenaltyResult pr = penalty(g, options_.penalty_stiffness);
-  return ConstraintFunction{.w = lambda - pr.lambda, .w_g = pr.stiffness, .w_lambda = 1.0};
+    return constraint_function(p.gap, p.lambda, p.taper * options_.eps_N);
+  const PenaltyResult pr = penalty(p.gap, p.taper * options_.penalty_stiffness);
+  return ConstraintFunction{.w = p.lambda - pr.lambda, .w_g = pr.stiffness, .w_lambda = 1.0};
 }
 
-MultiplierSolve TubePairSystem::local_multiplier(double g) const {
-  if (options_.law == ContactLaw::constraint_function) return solve_multiplier(g, options_.eps_N);
-  return MultiplierSolve{.valid = true, .lambda = penalty(g, options_.penalty_stiffness).lambda};
+MultiplierSolve TubePairSystem::local_multiplier(const ContactPoint& p) const {
+  if (options_.law == ContactLaw::constraint_function)
+    return solve_multiplier(p.gap, p.taper * options_.eps_N);
+  return MultiplierSolve{.valid = true,
+                         .lambda = penalty(p.gap, p.taper * options_.penalty_stiffness).lambda};
 }
 
 void TubePairSystem::number_multipliers() {
@@ -151,6 +157,7 @@ void TubePairSystem::update_contacts() {
       p.face = c.face;
       p.status = c.projection.status;
       p.gap = c.projection.gap;
+      p.taper = c.projection.taper;
       p.normal = c.projection.normal;
       const GapGradient gg = gap_gradient(c.projection);
       const Vec3& n = p.normal;
@@ -181,9 +188,9 @@ void TubePairSystem::update_contacts() {
         hessian_[i] = gap_hessian_in_dofs(
             p, gap_second_variation(c.projection, target.face(static_cast<std::size_t>(c.face))),
             contactor, target, contactor_shell, target_shell, contactor_base, target_base, *this);
-      const MultiplierSolve m = local_multiplier(p.gap);
+      const MultiplierSolve m = local_multiplier(p);
       if (!had_contact_[i]) {
-        lambda_[i] = m.valid ? m.lambda : std::sqrt(eps);
+        lambda_[i] = m.valid ? m.lambda : std::sqrt(p.taper * eps);
       } else if (options_.multipliers == MultiplierUpdate::local && m.valid) {
         lambda_[i] = m.lambda;
       }
@@ -194,7 +201,7 @@ void TubePairSystem::update_contacts() {
     if (!p.found) lambda_[i] = 0.0;
     had_contact_[i] = p.found ? 1 : 0;
     p.lambda = lambda_[i];
-    if (p.found) p.cf = law_function(p.gap, p.lambda);
+    if (p.found) p.cf = law_function(p);
   }
   number_multipliers();
   rows_stale_ = true;
@@ -225,7 +232,7 @@ void TubePairSystem::local_contact_force(const Vector& f) const {
   for (std::size_t k = 0; k < dofs(); ++k) f(k) = 0.0;
   for (const ContactPoint& p : contacts_) {
     if (!p.found) continue;
-    const MultiplierSolve m = local_multiplier(p.gap);
+    const MultiplierSolve m = local_multiplier(p);
     if (!m.valid) continue;
     for (int k = 0; k < p.count; ++k)
       f(p.dof[static_cast<std::size_t>(k)]) += m.lambda * p.grad[static_cast<std::size_t>(k)];
@@ -236,10 +243,10 @@ void TubePairSystem::set_local_multipliers() {
   for (std::size_t i = 0; i < contacts_.size(); ++i) {
     ContactPoint& p = contacts_[i];
     if (!p.found) continue;
-    const MultiplierSolve m = local_multiplier(p.gap);
+    const MultiplierSolve m = local_multiplier(p);
     if (m.valid) lambda_[i] = m.lambda;
     p.lambda = lambda_[i];
-    p.cf = law_function(p.gap, p.lambda);
+    p.cf = law_function(p);
   }
   rows_stale_ = true;
 }

@@ -271,10 +271,10 @@ class TubePairSystem {
   void refresh_surfaces();
   /// The contact law as a ConstraintFunction at (g, lambda): Bathe-Bouzinov's w, or the penalty's
   /// w = lambda - k_p <-g>.
-  ConstraintFunction law_function(double g, double lambda) const;
+  ConstraintFunction law_function(const ContactPoint& p) const;
   /// The law's local multiplier at gap g (eps_N / g, or k_p <-g>); invalid for the constraint
   /// function at g <= 0.
-  MultiplierSolve local_multiplier(double g) const;
+  MultiplierSolve local_multiplier(const ContactPoint& p) const;
   /// saddle_index_ and multipliers_ from contacts_.
   void number_multipliers();
 

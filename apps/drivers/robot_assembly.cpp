@@ -1,10 +1,13 @@
 // SPDX-License-Identifier: MIT
 #include "apps/drivers/robot_assembly.hpp"
 
+#include <Eigen/Dense>
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
+#include <map>
 #include <stdexcept>
+#include <utility>
 
 #include "core/model/shell_mesh_plan.hpp"
 
@@ -39,6 +42,38 @@ mesh::ShellMesh robot_tube_mesh(const Tube& tube, const ShellOptions& o, double 
   mesh::move_rigidly(m, Eigen::AngleAxisd(tube.base_rotation, Vec3::UnitZ()).matrix(),
                      Vec3(0, 0, tube.base_position));
   return m;
+}
+
+contact::TubePairOptions robot_contact_options() {
+  contact::TubePairOptions o;
+  o.projection.free_edge_band = 0.05;
+  return o;
+}
+
+double fitted_arc_radius(const kernels::ShellSystem& shell, const mesh::ShellMesh& mesh,
+                         double s_from, double s_to) {
+  std::map<long, std::pair<Vec3, int>> rings;  // arc length in nm -> (sum of positions, count)
+  for (std::size_t n = 0; n < mesh.nodes(); ++n) {
+    const double s = mesh.arc_length(n);
+    if (s < s_from || s > s_to) continue;
+    auto& [sum, count] = rings[std::lround(s * 1e6)];
+    if (count == 0) sum = Vec3::Zero();
+    sum += shell.position(n);
+    ++count;
+  }
+  if (rings.size() < 3)
+    throw std::invalid_argument("fitted_arc_radius: fewer than 3 rings in the arc length range");
+  // x^2 + z^2 + D x + E z + F = 0 in the least-squares sense; R^2 = (D^2 + E^2) / 4 - F.
+  Eigen::MatrixXd A(static_cast<Eigen::Index>(rings.size()), 3);
+  Eigen::VectorXd b(A.rows());
+  Eigen::Index k = 0;
+  for (const auto& [key, ring] : rings) {
+    const Vec3 c = ring.first / ring.second;
+    A.row(k) << c.x(), c.z(), 1.0;
+    b(k++) = -(c.x() * c.x() + c.z() * c.z());
+  }
+  const Eigen::Vector3d def = A.colPivHouseholderQr().solve(b);
+  return std::sqrt(0.25 * (def(0) * def(0) + def(1) * def(1)) - def(2));
 }
 
 void clamp_base(kernels::ShellSystem& shell, const mesh::ShellMesh& mesh) {

@@ -49,8 +49,14 @@ void straighten(kernels::ShellSystem& shell, const mesh::ShellMesh& mesh,
                 const std::vector<Segment>& segments, double base_z = 0.0,
                 double base_rotation = 0.0);
 
+/// The contact options of a robot: TubePairOptions' defaults with the fringe beyond the bore's
+/// free edges on (ProjectionOptions::free_edge_band 0.05 mm): the inner tube's rings sit at the
+/// bore's mouth and tip (the scenes' tubes end level), where a contact that vanishes as a node
+/// crosses the edge stops Newton (robot A stalled at mu 0.83 without it).
+contact::TubePairOptions robot_contact_options();
+
 struct RobotAssemblyOptions {
-  contact::TubePairOptions contact;
+  contact::TubePairOptions contact = robot_contact_options();
   /// The residual is judged against the holding forces' norm, the force scale of the bending
   /// (the rounding floor of a straightened shell's forces, membrane stiffness times eps |x|, is
   /// near 1e-6 of it: robot C, coarse, 9.1e-7 to 9.6e-7): 1e-5 is above it.
@@ -79,6 +85,12 @@ struct AssembledRobot {
 /// The tube's mesh in its stress-free shape at a fraction mu of its natural curvature (radii
 /// R / mu; mu = 0 straight), turned by the base rotation and placed at its base position.
 mesh::ShellMesh robot_tube_mesh(const Tube& tube, const ShellOptions& options, double mu = 1.0);
+
+/// The radius [mm] of the circle fitted (least squares, Kasa's algebraic fit) to the ring centres
+/// of a tube (its rings: the nodes of one arc length) with arc length in [s_from, s_to], in the
+/// plane of the tube's base x-z: the assembled curvature radius of an overlap.
+double fitted_arc_radius(const kernels::ShellSystem& shell, const mesh::ShellMesh& mesh,
+                         double s_from, double s_to);
 
 /// Stage 1: the meshes, the shells clamped and straightened, the pair; straight_energy and
 /// holding_force set.

@@ -699,6 +699,7 @@ TEST(NarrowPhase, NodeBeyondTheOuterTubesEndProjectsOutsideEveryFace) {
   for (const bool field : {false, true}) {
     ProjectionOptions o;
     o.normal_field = field;
+    o.free_edge_band = 0.02;  // the fringe ends before the ring 0.03 mm past the edge
     const std::vector<NodeContact> nc =
         closest_faces(s.inner_outside, s.outer_bore, bp.candidate_pairs(), o);
     int beyond = 0, along = 0;
@@ -719,6 +720,19 @@ TEST(NarrowPhase, NodeBeyondTheOuterTubesEndProjectsOutsideEveryFace) {
     }
     EXPECT_EQ(beyond, 16);      // exactly the ring at z = 10.03
     EXPECT_EQ(along, 16 * 10);  // rings z = 0.03 .. 9.03
+  }
+  // With a fringe of 0.05 mm the ring 0.03 mm past the end keeps contact points, of weight
+  // 3 t^2 - 2 t^3 at t = 1 - 0.03 / 0.05 (its nodes' feet on the faces' extension are 0.03 mm
+  // beyond the end ring along the axis: exact for the straight faces).
+  ProjectionOptions o;
+  o.free_edge_band = 0.05;
+  for (const NodeContact& c :
+       closest_faces(s.inner_outside, s.outer_bore, bp.candidate_pairs(), o)) {
+    if (s.inner_outside.point(static_cast<std::size_t>(c.node))[2] <= 10.0) continue;
+    EXPECT_TRUE(c.found());
+    EXPECT_EQ(c.projection.status, ProjectionStatus::fringe);
+    EXPECT_NEAR(c.projection.taper, 0.4 * 0.4 * (3 - 2 * 0.4), 1e-9);
+    EXPECT_NEAR(c.projection.gap, 0.015, 1e-12);
   }
 }
 

@@ -115,5 +115,32 @@ TEST(RobotAssembly, EqualCurvaturesReleaseToTheTubesOwnStressFreeShapes) {
   }
 }
 
+// Robot A (outer R 242 mm, inner 260 mm) at the coarse preset: released, the overlap takes the
+// stiffness-weighted curvature of beam theory, k = (EI_o k_o + EI_i k_i) / (EI_o + EI_i)
+// (249.6 mm; the paper's figure is about 250 mm): with no load beyond the overlap, each section's
+// total bending moment is zero. Measured: the circle through each tube's ring centres over
+// s in [20, 130] mm of the outer tube (clear of the clamp and the tip by 20 mm). Bound: the
+// clearance lets either tube's centreline stray from the common arc by up to c = 0.015 mm, against
+// the fitted span's sagitta L^2 / (8 R) = 6.1 mm: 0.25 % of R; the coarse elements stiffen the two
+// tubes unequally by at most their 3.4 %, which shifts the weights by < 0.06 %: 0.31 % in all.
+TEST(RobotAssembly, UnequalCurvaturesTakeTheStiffnessWeightedCurvature) {
+  const Scene scene = robot("robot_a", "coarse");
+  AssembledRobot r = straighten_robot(scene);
+  ASSERT_NO_THROW(release_robot(r));
+  const Tube &to = scene.tubes[0], &ti = scene.tubes[1];
+  const double EIo = to.area_moment(), EIi = ti.area_moment();  // equal E, nu
+  const double ko = 1.0 / to.segments[0].radius, ki = 1.0 / ti.segments[1].radius;
+  const double expected = (EIo + EIi) / (EIo * ko + EIi * ki);
+  const double Ro = fitted_arc_radius(*r.outer, r.outer_mesh, 20.0, 130.0);
+  const double Ri = fitted_arc_radius(*r.inner, r.inner_mesh, 18.0 + 20.0, 18.0 + 130.0);
+  std::printf(
+      "robot A: assembled radius outer %.3f mm, inner %.3f mm, beam theory %.3f mm "
+      "(%+.3f %%, %+.3f %%); %d steps, %ld Newton, %d cuts, energy %.4g N mm\n",
+      Ro, Ri, expected, 100 * (Ro / expected - 1), 100 * (Ri / expected - 1), r.release.load_steps,
+      r.release.iterations, r.release.cuts, r.assembled_energy);
+  EXPECT_NEAR(Ro / expected, 1.0, 3.1e-3);
+  EXPECT_NEAR(Ri / expected, 1.0, 3.1e-3);
+}
+
 }  // namespace
 }  // namespace ctrfe::drivers
