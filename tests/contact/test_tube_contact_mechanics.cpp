@@ -33,6 +33,7 @@
 #include "apps/verification/tube_pair_setup.hpp"
 #include "contact/tube_pair_static.hpp"
 #include "contact/tube_pair_system.hpp"
+#include "core/mesh/faceting.hpp"
 #include "core/mesh/tube_mesh.hpp"
 #include "kernels/shell/shell_system.hpp"
 
@@ -356,6 +357,88 @@ TEST(TubeContactMechanics, FailedStaticSolveNamesTheContactState) {
   EXPECT_NE(rep.message.find("least gap at inner node "), std::string::npos);
   EXPECT_NE(rep.message.find("largest |w| at inner node "), std::string::npos);
   EXPECT_NE(rep.message.find(" mm, lambda "), std::string::npos);
+}
+
+// 3. Turning through a sector pitch. Two straight MITC6 tubes, 8 around, that resolve a 0.015 mm
+// clearance (bore R = 1.11, inner outside r = 1.095; MITC6 faces within 0.0008 mm of their
+// circles): the inner tube, pressed against the bore by a lateral force F = 2 N on its distal
+// ring, has its base turned about the axis by 0 .. 45 deg, one full pitch of the bore's mesh, in
+// steps of 2.5 deg: its nodes pass the bore's nodes, its faces' interiors, mid-side nodes and
+// edges. Every step must converge (the closest point's normal jumps at the edges, the normal
+// field's does not: with ProjectionOptions::normal_field false the lateral load itself fails to
+// converge here). Frictionless and round to within the faceting, the pair must not care how
+// its meshes lie: the inner tip's lateral deflection stays within twice the two faceting
+// deviations (bore inward + inner outward) of its value at 0 deg. (The sum of the nodal normal
+// forces is printed, not asserted: it counts the load's share at each node by magnitude, and how
+// many nodes share it depends on the angle; it varies by up to 9 %.)
+TEST(TubeContactMechanics, TurningThroughASectorPitchConvergesAtEveryAngle) {
+  const auto t0 = std::chrono::steady_clock::now();
+  constexpr int n = 8;
+  constexpr double R = 1.11, r = 1.095, wall_i = 0.2, force = 2.0;
+  const auto tube = [&](double mid, double wall, double length, int along) {
+    mesh::TubeMeshSpec spec;
+    spec.mid_radius = mid;
+    spec.thickness = wall;
+    spec.segments = {{SegmentKind::straight, length, 0.0}};
+    spec.n_axial = {along};
+    spec.n_circ = n;
+    spec.type = mesh::ElementType::tri6;
+    return mesh::build_tube_mesh(spec);
+  };
+  mesh::ShellMesh mo = tube(R + 0.11, 0.22, 12.5, 5);
+  mesh::ShellMesh mi = tube(r - 0.5 * wall_i, wall_i, 10.0, 4);
+  for (std::size_t k = 0; k < mi.nodes(); ++k) mi.x(k, 2) += 1.25;  // inside the bore, rings apart
+  ShellSystem so(mo.x, mo.director, mo.thickness, mo.connectivity, kNitinol);
+  ShellSystem si(mi.x, mi.director, mi.thickness, mi.connectivity, kNitinol);
+  for (ShellSystem* s : {&so, &si})
+    for (int k : (s == &so ? mo : mi).node_sets.at("base"))
+      for (std::size_t d = 0; d < 5; ++d) s->fix(5 * static_cast<std::size_t>(k) + d);
+  TubePairSystem pair(so, mo, si, mi, pair_options());
+  const std::size_t off = pair.inner_offset();
+  const std::vector<int>& tip = mi.node_sets.at("distal");
+  auto load = [&](double mu, const Vector& f) {
+    for (std::size_t k = 0; k < f.size(); ++k) f(k) = 0.0;
+    for (int k : tip)
+      f(off + 5 * static_cast<std::size_t>(k)) = mu * force / static_cast<double>(tip.size());
+  };
+  TubePairStaticOptions opt;
+  opt.force_scale = force;
+  TubePairStaticReport rep = solve_tube_pair_static(pair, load, {}, opt);
+  ASSERT_TRUE(rep.converged) << rep.message;
+  const auto tip_x = [&] {
+    double x = 0.0;
+    for (int k : tip) x += si.position(static_cast<std::size_t>(k)).x();
+    return x / static_cast<double>(tip.size());
+  };
+  const double x0 = tip_x(), N0 = rep.contact.total_lambda;
+  const mesh::FacetingDeviation bore = mesh::faceting_deviation(mesh::ElementType::tri6, n, R);
+  const mesh::FacetingDeviation outside = mesh::faceting_deviation(mesh::ElementType::tri6, n, r);
+  const double bound = 2.0 * (bore.inward + outside.outward);
+  std::printf("  loaded: tip x %.6f mm, N %.4f N, Newton %ld; deflection bound %.2e mm\n", x0, N0,
+              rep.iterations, bound);
+  opt.load_steps = 1;
+  auto hold = [&](double, const Vector& f) { load(1.0, f); };
+  double worst_x = 0.0, worst_N = 0.0;
+  for (int step = 1; step <= 18; ++step) {
+    const double a0 = (step - 1) * 2.5 * kPi / 180.0, a1 = step * 2.5 * kPi / 180.0;
+    auto turn = [&](double mu) {
+      const Eigen::Matrix3d Rz =
+          Eigen::AngleAxisd(a0 + mu * (a1 - a0), Vec3::UnitZ()).toRotationMatrix();
+      for (int k : mi.node_sets.at("base"))
+        si.move_node(static_cast<std::size_t>(k), Rz, Vec3::Zero(), Vec3::Zero());
+    };
+    rep = solve_tube_pair_static(pair, hold, turn, opt);
+    ASSERT_TRUE(rep.converged) << "at " << step * 2.5 << " deg: " << rep.message;
+    const double dx = tip_x() - x0, dN = rep.contact.total_lambda / N0 - 1.0;
+    worst_x = std::max(worst_x, std::abs(dx));
+    worst_N = std::max(worst_N, std::abs(dN));
+    std::printf("  %4.1f deg: Newton %ld (cuts %d), tip x %+.2e mm, N %+.2e, min gap %.2e mm\n",
+                step * 2.5, rep.iterations, rep.cuts, dx, dN, rep.contact.min_gap);
+  }
+  EXPECT_LE(worst_x, bound);
+  std::printf("  largest change: tip x %.2e mm (bound %.2e), sum of normal forces %.1f %%\n",
+              worst_x, bound, 100 * worst_N);
+  std::printf("  %.2f s\n", seconds_since(t0));
 }
 
 }  // namespace
