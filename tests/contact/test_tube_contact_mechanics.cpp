@@ -122,8 +122,8 @@ TEST(TubeContactMechanics, FrictionlessAxialSlidingHasNoAxialResistance) {
     for (std::size_t d = 0; d < 5; ++d) p.si.fix(5 * static_cast<std::size_t>(n) + d);
   // The closest-point gap: its contact force is the gradient of the barrier potential Phi, which
   // the energy balance below needs. (The normal field's force, along the interpolated directors,
-  // is not a potential force: its balance misses by 1.6e-4 U here, of the order of the angle
-  // between the field and the faces' normals.)
+  // is not a potential force: its balance misses by up to 1.6e-4 U here, against 4.9e-7 U, of the
+  // order of the angle between the field and the faces' normals.)
   TubePairOptions faceted = pair_options();
   faceted.projection.normal_field = false;
   TubePairSystem pair(p.so, p.mo, p.si, p.mi, faceted);
