@@ -5,7 +5,8 @@
 /// fidelity with --set overrides (e.g. shell.mesh, tube lengths).
 ///
 ///   build/perf/robot_assembly SCENE [--set key=value]... [--threads N] [--load-steps K]
-///                             [--tolerance T] [--max-cuts C] [--geometric-stiffness]
+///                             [--tolerance T] [--max-cuts C] [--geometric-stiffness] [--turn DEG
+///                             [--turn-step DEG]]
 ///
 /// Prints the mesh, the straightened energy, then one JSON line: completed, wall seconds of the
 /// straightening and of the release, load steps, cuts, Newton iterations, the energies, and on
@@ -22,6 +23,7 @@
 #include <string>
 #include <vector>
 
+#include "apps/drivers/robot_turn.hpp"
 #include "core/exec/execution_space.hpp"
 #include "core/model/shell_mesh_plan.hpp"
 #include "io/scene_loader.hpp"
@@ -32,12 +34,15 @@ int main(int argc, char** argv) {
   if (argc < 2) {
     std::fprintf(stderr,
                  "usage: robot_assembly SCENE [--set key=value]... [--threads N] "
-                 "[--load-steps K] [--tolerance T] [--max-cuts C] [--geometric-stiffness]\n");
+                 "[--load-steps K] [--tolerance T] [--max-cuts C] [--geometric-stiffness] [--turn "
+                 "DEG [--turn-step DEG]]\n");
     return 2;
   }
   std::vector<Override> overrides{{"scene.fidelity", "\"shell\""}};
   int threads = 0;
   drivers::RobotAssemblyOptions options;
+  drivers::StaticTurnOptions turn;
+  turn.to_deg = 0.0;
   for (int i = 2; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--set" && i + 1 < argc) {
@@ -46,6 +51,10 @@ int main(int argc, char** argv) {
       threads = std::atoi(argv[++i]);
     } else if (a == "--load-steps" && i + 1 < argc) {
       options.release.load_steps = std::atoi(argv[++i]);
+    } else if (a == "--turn" && i + 1 < argc) {
+      turn.to_deg = std::atof(argv[++i]);
+    } else if (a == "--turn-step" && i + 1 < argc) {
+      turn.step_deg = std::atof(argv[++i]);
     } else if (a == "--max-cuts" && i + 1 < argc) {
       options.release.max_cuts = std::atoi(argv[++i]);
     } else if (a == "--tolerance" && i + 1 < argc) {
@@ -83,6 +92,17 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "%s\n", e.what());
     }
     const auto t2 = clock::now();
+    if (completed && turn.to_deg > 0.0) {
+      // The inner base turned statically: alpha_m, alpha(L) per step (to the branch's end).
+      turn.on_step = [](const drivers::StaticTurnStep& s) {
+        std::fprintf(stderr,
+                     "  alpha_m %7.2f deg: alpha(L) %8.3f deg, %s, %ld Newton, %d cuts, %.1f s\n",
+                     s.alpha_m_deg, s.alpha_L_deg, s.converged ? "converged" : "NOT converged",
+                     s.newton, s.cuts, s.seconds);
+      };
+      turn.statics.on_step = {};
+      turn_statically(r, turn);
+    }
     if (!completed) {
       // Where the contact force sits: the ten largest multipliers, by arc length and angle.
       std::vector<contact::ContactPoint> cp = r.pair->contacts();

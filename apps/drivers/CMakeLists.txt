@@ -6,6 +6,8 @@ add_library(ctrfe_drivers
   kinematic_run.cpp
   shell_run.cpp
   robot_assembly.cpp
+  robot_turn.cpp
+  section_frame.cpp
 )
 target_include_directories(ctrfe_drivers PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(ctrfe_drivers PUBLIC ctrfe_contact ctrfe_kernels ctrfe_core PRIVATE ctrfe_warnings)

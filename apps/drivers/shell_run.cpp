@@ -8,6 +8,7 @@
 #include <numbers>
 #include <string>
 
+#include "apps/drivers/section_frame.hpp"
 #include "core/dynamics/schemes.hpp"
 #include "core/dynamics/time_integrator.hpp"
 #include "core/exec/execution_space.hpp"
@@ -75,25 +76,6 @@ SeriesColumn& column(RunResult& r, const std::string& name, const std::string& u
 }
 
 }  // namespace
-
-Mat3 section_frame(const ShellSystem& s, const std::vector<int>& ring, int marker, bool reference) {
-  auto at = [&](int n) {
-    return reference ? s.reference_position(std::size_t(n)) : s.position(std::size_t(n));
-  };
-  Vec3 c = Vec3::Zero();
-  for (int n : ring) c += at(n);
-  c /= double(ring.size());
-  Vec3 normal = Vec3::Zero();
-  for (std::size_t j = 0; j < ring.size(); ++j)
-    normal += (at(ring[j]) - c).cross(at(ring[(j + 1) % ring.size()]) - c);
-  // Any fixed orientation rule serves: the same one gives the reference and the current frame.
-  const Vec3 t = normal.normalized();
-  Vec3 n = at(marker) - c;
-  n = (n - n.dot(t) * t).normalized();
-  Mat3 f;
-  f << t, n, t.cross(n);
-  return f;
-}
 
 RunResult run_shell(const Scene& scene, const ShellRunControl& control) {
   const auto wall_start = std::chrono::steady_clock::now();
