@@ -130,6 +130,44 @@ Projection project_point(const Eigen::Vector3d& y_s, const Face& face,
   return out;
 }
 
+namespace {
+
+// The point of edge e (parameter t in [0, 1] from its first corner) nearest to y: Newton on
+// f(t) = |r|^2 / 2, f' = -r . x_t, f'' = x_t . x_t - r . x_tt (Gauss-Newton where f'' <= 0), t
+// kept in [0, 1], then the ends compared (a local minimum inside the edge need not be the
+// edge's nearest point). Returns the distance; adds the Newton iterations to `iterations`.
+double nearest_on_edge(const Eigen::Vector3d& y, const Face& face, int e,
+                       const ProjectionOptions& options, double& t_best, int& iterations) {
+  const FaceEdge E = face_edge(face.type, e);
+  const Eigen::Vector2d d = E.b - E.a;
+  auto distance_at = [&](double t) { return (y - evaluate(face, E.a + t * d).x).norm(); };
+  double t = 0.5;
+  for (int it = 0; it < options.max_iterations; ++it) {
+    ++iterations;
+    const FacePoint p = evaluate(face, E.a + t * d);
+    const Eigen::Vector3d r = y - p.x;
+    const Eigen::Vector3d xt = d[0] * p.x1 + d[1] * p.x2;
+    const Eigen::Vector3d xtt =
+        d[0] * d[0] * p.x11 + 2.0 * d[0] * d[1] * p.x12 + d[1] * d[1] * p.x22;
+    const double H = xt.dot(xt) - r.dot(xtt);
+    const double dt = r.dot(xt) / (H > 0.0 ? H : xt.dot(xt));
+    if (!std::isfinite(dt)) break;
+    const double t_new = std::clamp(t + std::clamp(dt, -0.5, 0.5), 0.0, 1.0);
+    const double moved = std::abs(t_new - t);
+    t = t_new;
+    if (moved <= options.tolerance) break;
+  }
+  double best = std::numeric_limits<double>::infinity();
+  for (double c : {t, 0.0, 1.0})
+    if (const double dist = distance_at(c); dist < best) {
+      best = dist;
+      t_best = c;
+    }
+  return best;
+}
+
+}  // namespace
+
 Projection project_to_boundary(const Eigen::Vector3d& y_s, const Face& face,
                                const ProjectionOptions& options) {
   Projection out;
@@ -138,34 +176,13 @@ Projection project_to_boundary(const Eigen::Vector3d& y_s, const Face& face,
   int best_edge = -1;
   double best_t = 0.0;
   for (int e = 0; e < face_edges(face.type); ++e) {
-    const FaceEdge E = face_edge(face.type, e);
-    const Eigen::Vector2d d = E.b - E.a;
-    auto distance_at = [&](double t) { return (y_s - evaluate(face, E.a + t * d).x).norm(); };
-    // Newton on f(t) = |r|^2 / 2: f' = -r . x_t, f'' = x_t . x_t - r . x_tt (Gauss-Newton where
-    // f'' <= 0), t kept in [0, 1].
-    double t = 0.5;
-    for (int it = 0; it < options.max_iterations; ++it) {
-      ++out.iterations;
-      const FacePoint p = evaluate(face, E.a + t * d);
-      const Eigen::Vector3d r = y_s - p.x;
-      const Eigen::Vector3d xt = d[0] * p.x1 + d[1] * p.x2;
-      const Eigen::Vector3d xtt =
-          d[0] * d[0] * p.x11 + 2.0 * d[0] * d[1] * p.x12 + d[1] * d[1] * p.x22;
-      const double H = xt.dot(xt) - r.dot(xtt);
-      const double dt = r.dot(xt) / (H > 0.0 ? H : xt.dot(xt));
-      if (!std::isfinite(dt)) break;
-      const double t_new = std::clamp(t + std::clamp(dt, -0.5, 0.5), 0.0, 1.0);
-      const double moved = std::abs(t_new - t);
-      t = t_new;
-      if (moved <= options.tolerance) break;
+    double t = 0.0;
+    if (const double dist = nearest_on_edge(y_s, face, e, options, t, out.iterations);
+        dist < best) {
+      best = dist;
+      best_edge = e;
+      best_t = t;
     }
-    // The ends too: a local minimum inside the edge need not be the edge's nearest point.
-    for (double c : {t, 0.0, 1.0})
-      if (const double dist = distance_at(c); dist < best) {
-        best = dist;
-        best_edge = e;
-        best_t = c;
-      }
   }
   const FaceEdge E = face_edge(face.type, best_edge);
   const Eigen::Vector2d xi = E.a + best_t * (E.b - E.a);
@@ -278,39 +295,39 @@ Projection project_along_normals(const Eigen::Vector3d& y_s, const Face& face,
 
 namespace {
 
-// Whether every edge that xi lies beyond (by more than tol: a foot on an interior edge is on it)
-// is a free edge of the face, and the nearest point of the
-// parametric face (the quad's box clamp; the triangle's area coordinates clamped, then scaled
-// back onto the hypotenuse: continuous in xi, which is all the taper needs).
-bool beyond_free_edges_only(const Face& face, const Eigen::Vector2d& xi, double tol,
-                            Eigen::Vector2d& near) {
-  const auto free = [&](int e) { return face.free_edge[static_cast<std::size_t>(e)]; };
-  bool ok = true;
-  if (face.type == mesh::ElementType::quad4) {
+// The edges (bit e) that xi lies beyond by more than tol; xi on an edge is on it.
+unsigned crossed_edges(mesh::ElementType type, const Eigen::Vector2d& xi, double tol) {
+  unsigned m = 0;
+  if (type == mesh::ElementType::quad4) {
     // Edges 0 .. 3: eta = -1, xi = 1, eta = 1, xi = -1 (face_edge's corner order).
-    if (xi[1] < -1.0 - tol) ok = ok && free(0);
-    if (xi[0] > 1.0 + tol) ok = ok && free(1);
-    if (xi[1] > 1.0 + tol) ok = ok && free(2);
-    if (xi[0] < -1.0 - tol) ok = ok && free(3);
-    near = xi.cwiseMax(-1.0).cwiseMin(1.0);
-    return ok;
+    if (xi[1] < -1.0 - tol) m |= 1u;
+    if (xi[0] > 1.0 + tol) m |= 2u;
+    if (xi[1] > 1.0 + tol) m |= 4u;
+    if (xi[0] < -1.0 - tol) m |= 8u;
+    return m;
   }
   // Edges 0 .. 2: xi_2 = 0, xi_1 + xi_2 = 1, xi_1 = 0.
-  if (xi[1] < -tol) ok = ok && free(0);
-  if (xi[0] + xi[1] > 1.0 + tol) ok = ok && free(1);
-  if (xi[0] < -tol) ok = ok && free(2);
-  near = xi.cwiseMax(0.0);
-  if (near.sum() > 1.0) near /= near.sum();
-  return ok;
+  if (xi[1] < -tol) m |= 1u;
+  if (xi[0] + xi[1] > 1.0 + tol) m |= 2u;
+  if (xi[0] < -tol) m |= 4u;
+  return m;
 }
 
 }  // namespace
 
-bool to_fringe(Projection& p, const Face& face, double band, double tol) {
+bool to_fringe(Projection& p, const Face& face, double band, double tol,
+               const ProjectionOptions& options) {
   if (!(band > 0.0) || !p.along_normals || p.status != ProjectionStatus::outside) return false;
-  Eigen::Vector2d near;
-  if (!beyond_free_edges_only(face, p.xi, tol, near)) return false;
-  const double distance = (p.point - face.combine(shape_values(face.type, near).N)).norm();
+  const unsigned crossed = crossed_edges(face.type, p.xi, tol);
+  if (crossed == 0) return false;
+  double distance = std::numeric_limits<double>::infinity();
+  for (int e = 0; e < face_edges(face.type); ++e) {
+    if (!(crossed & (1u << e))) continue;
+    if (!face.free_edge[static_cast<std::size_t>(e)]) return false;  // across an interior edge
+    double t = 0.0;
+    int iterations = 0;
+    distance = std::min(distance, nearest_on_edge(p.point, face, e, options, t, iterations));
+  }
   if (!(distance < band)) return false;
   const double t = 1.0 - distance / band;
   p.status = ProjectionStatus::fringe;
@@ -517,12 +534,22 @@ std::vector<NodeContact> closest_faces(const ContactSurface& contactor,
           }
         }
         if (best_inside == infinity && o.normal_field) {
-          // No dead zones along the field; beyond the surface's free edge, the fringe.
-          if (best_face >= 0)
-            to_fringe(best,
-                      make_face(y_t, n_t, conn, free_edge, static_cast<std::size_t>(best_face),
-                                type, sign),
-                      o.free_edge_band, o.inside_tolerance);
+          // No dead zones along the field; beyond the surface's free edge, the fringe: of the
+          // candidates the node lies beyond across free edges only, the nearest (a face that
+          // meets the edge at a corner only can be nearer by outside_by, but not a fringe).
+          double best_taper = 0.0;
+          for (std::size_t k = begin; k < end && o.free_edge_band > 0.0; ++k) {
+            if (static_cast<ProjectionStatus>(status(k)) != ProjectionStatus::outside) continue;
+            const auto f = static_cast<std::size_t>(faces(k));
+            const Face face = make_face(y_t, n_t, conn, free_edge, f, type, sign);
+            Projection p = project_along_normals(y, face, o);
+            if (to_fringe(p, face, o.free_edge_band, o.inside_tolerance, o) &&
+                p.taper > best_taper) {
+              best_taper = p.taper;
+              best_face = faces(k);
+              best = p;
+            }
+          }
         } else if (best_inside == infinity) {
           // Dead zone of a convex edge or corner: the nearest interior edge point of the
           // candidates that projected outside.

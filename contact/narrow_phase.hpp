@@ -153,10 +153,11 @@ Projection project_along_normals(const Eigen::Vector3d& y_s, const Face& face,
 
 /// An `outside` projection along the normal field whose xi* lies beyond free edges of the face
 /// only (by more than tol beyond any edge it counts as crossing), its foot x(xi*) within `band`
-/// [mm] of the face (measured to the nearest parametric point of the face): made `fringe`, with
+/// [mm] of those edges (the nearest point of each edge curve, by Newton): made `fringe`, with
 /// taper = 3 t^2 - 2 t^3, t = 1 - distance / band (1 with zero slope at the edge, 0 at the band's
 /// end). Returns whether it did; p unchanged otherwise.
-bool to_fringe(Projection& p, const Face& face, double band, double tol);
+bool to_fringe(Projection& p, const Face& face, double band, double tol,
+               const ProjectionOptions& options = {});
 
 /// dg/d(surface node positions), from a projection: dg = sum_b coeff[b] n . dy_b with b = 0 the
 /// contactor node (coeff 1) and b = 1 .. nodes the face nodes (coeff -N_a).

@@ -15,6 +15,7 @@
 #include <cstdio>
 #include <limits>
 #include <numbers>
+#include <utility>
 #include <vector>
 
 #include "contact/broad_phase.hpp"
@@ -724,15 +725,28 @@ TEST(NarrowPhase, NodeBeyondTheOuterTubesEndProjectsOutsideEveryFace) {
   // With a fringe of 0.05 mm the ring 0.03 mm past the end keeps contact points, of weight
   // 3 t^2 - 2 t^3 at t = 1 - 0.03 / 0.05 (its nodes' feet on the faces' extension are 0.03 mm
   // beyond the end ring along the axis: exact for the straight faces).
+  // On MITC6 too, where half of the end row's triangles meet the end ring at a corner only: such
+  // a face can be nearer by outside_by than the face whose free edge the node has crossed, but it
+  // is no fringe; the fringe face must still be found.
   ProjectionOptions o;
   o.free_edge_band = 0.05;
-  for (const NodeContact& c :
-       closest_faces(s.inner_outside, s.outer_bore, bp.candidate_pairs(), o)) {
-    if (s.inner_outside.point(static_cast<std::size_t>(c.node))[2] <= 10.0) continue;
-    EXPECT_TRUE(c.found());
-    EXPECT_EQ(c.projection.status, ProjectionStatus::fringe);
-    EXPECT_NEAR(c.projection.taper, 0.4 * 0.4 * (3 - 2 * 0.4), 1e-9);
-    EXPECT_NEAR(c.projection.gap, 0.015, 1e-12);
+  const mesh::ShellMesh outer6 = straight_tube(1.22, 0.22, 10.0, 8, 4, ElementType::tri6);
+  mesh::ShellMesh inner6 = straight_tube(0.875, 0.44, 15.0, 8, 6, ElementType::tri6);
+  for (std::size_t i = 0; i < inner6.nodes(); ++i) inner6.x(i, 2) += 0.03;
+  TubePairSurfaces s6(outer6, inner6, false);
+  const BroadPhase bp6(s6.inner_outside, s6.outer_bore, {0.05, 0.0});
+  for (const auto& [surfaces, broad] : {std::pair{&s, &bp}, std::pair{&s6, &bp6}}) {
+    int fringe = 0;
+    for (const NodeContact& c : closest_faces(surfaces->inner_outside, surfaces->outer_bore,
+                                              broad->candidate_pairs(), o)) {
+      if (surfaces->inner_outside.point(static_cast<std::size_t>(c.node))[2] <= 10.0) continue;
+      ++fringe;
+      EXPECT_TRUE(c.found()) << c.node;
+      EXPECT_EQ(c.projection.status, ProjectionStatus::fringe) << c.node;
+      EXPECT_NEAR(c.projection.taper, 0.4 * 0.4 * (3 - 2 * 0.4), 1e-9) << c.node;
+      EXPECT_NEAR(c.projection.gap, 0.015, 1e-12) << c.node;
+    }
+    EXPECT_EQ(fringe, 16);  // the ring past the end: 16 around (quad4), 8 corners + 8 mid-sides
   }
 }
 

@@ -1,0 +1,46 @@
+// SPDX-License-Identifier: MIT
+// The quasi-static turn of an assembled robot (apps/drivers/robot_turn.hpp) where the answer is
+// known exactly: two straight tubes. Turning the inner base then turns the inner tube rigidly (no
+// curvature, so no bending couples and no torque across the frictionless contact), so alpha(L)
+// equals alpha_m at every step, through a full turn: the measurement's sign, its unwrapping past
+// 180 deg and the driver's stepping. Tolerance 1e-6 deg: the statics' residual (1e-5 of the
+// force scale) leaves a twist of that order times the scale over the torsional stiffness, far
+// below it; a wrong sign, a lost unwrap or a twist would show as degrees.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <string>
+
+#include "apps/drivers/robot_assembly.hpp"
+#include "apps/drivers/robot_turn.hpp"
+#include "io/scene_loader.hpp"
+
+namespace ctrfe::drivers {
+namespace {
+
+TEST(RobotTurn, StraightTubesTurnRigidlySoTheDistalTwistIsTheMotorAngle) {
+  Scene scene = load_scene(std::string(CTRFE_SOURCE_DIR) + "/scenes/robot_c.toml",
+                           {{"scene.fidelity", "\"shell\""}});
+  scene.tubes[0].segments = {{SegmentKind::straight, 10.0, 0.0}};
+  scene.tubes[1].segments = {{SegmentKind::straight, 18.0, 0.0},
+                             {SegmentKind::straight, 10.0, 0.0}};
+  AssembledRobot r = straighten_robot(scene);
+  // Nothing to hold: the straight tubes' only forces are the barrier's across the clearance.
+  r.holding_force = 1.0;
+  ASSERT_NO_THROW(release_robot(r));
+  StaticTurnOptions o;
+  o.to_deg = 360.0;
+  o.step_deg = 30.0;
+  const std::vector<StaticTurnStep> steps = turn_statically(r, o);
+  ASSERT_EQ(steps.size(), 12u);
+  for (const StaticTurnStep& s : steps) {
+    std::printf("  alpha_m %6.1f deg: alpha(L) %.9f deg, %ld Newton, %d cuts\n", s.alpha_m_deg,
+                s.alpha_L_deg, s.newton, s.cuts);
+    ASSERT_TRUE(s.converged) << s.alpha_m_deg;
+    EXPECT_NEAR(s.alpha_L_deg, s.alpha_m_deg, 1e-6);
+  }
+}
+
+}  // namespace
+}  // namespace ctrfe::drivers
