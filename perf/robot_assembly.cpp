@@ -6,7 +6,7 @@
 ///
 ///   build/perf/robot_assembly SCENE [--set key=value]... [--threads N] [--load-steps K]
 ///                             [--tolerance T] [--max-cuts C] [--geometric-stiffness] [--turn DEG
-///                             [--turn-step DEG]]
+///                             [--turn-step DEG] [--profile]]
 ///
 /// Prints the mesh, the straightened energy, then one JSON line: completed, wall seconds of the
 /// straightening and of the release, load steps, cuts, Newton iterations, the energies, and on
@@ -35,7 +35,7 @@ int main(int argc, char** argv) {
     std::fprintf(stderr,
                  "usage: robot_assembly SCENE [--set key=value]... [--threads N] "
                  "[--load-steps K] [--tolerance T] [--max-cuts C] [--geometric-stiffness] [--turn "
-                 "DEG [--turn-step DEG]]\n");
+                 "DEG [--turn-step DEG] [--profile]]\n");
     return 2;
   }
   std::vector<Override> overrides{{"scene.fidelity", "\"shell\""}};
@@ -43,6 +43,7 @@ int main(int argc, char** argv) {
   drivers::RobotAssemblyOptions options;
   drivers::StaticTurnOptions turn;
   turn.to_deg = 0.0;
+  bool profile = false;
   for (int i = 2; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--set" && i + 1 < argc) {
@@ -59,6 +60,8 @@ int main(int argc, char** argv) {
       options.release.max_cuts = std::atoi(argv[++i]);
     } else if (a == "--tolerance" && i + 1 < argc) {
       options.release.tolerance = std::atof(argv[++i]);
+    } else if (a == "--profile") {
+      profile = true;
     } else if (a == "--geometric-stiffness") {
       options.contact.geometric_stiffness = true;
     } else {
@@ -101,7 +104,19 @@ int main(int argc, char** argv) {
                      s.newton, s.cuts, s.seconds);
       };
       turn.statics.on_step = {};
+      const std::vector<drivers::TwistStation> before = drivers::twist_profile(r);
       turn_statically(r, turn);
+      if (profile) {
+        // What the turn changed along the robot: the transmission's twist, then alpha(s).
+        const std::vector<drivers::TwistStation> after = drivers::twist_profile(r);
+        const auto deg = [](double a) { return a * 180 / 3.141592653589793; };
+        for (std::size_t k = 0; k < after.size(); ++k)
+          std::printf(
+              "  s %8.3f mm: inner twist %9.4f, outer twist %9.4f, alpha(s) %9.4f deg\n",
+              after[k].s, deg(after[k].inner_twist - before[k].inner_twist),
+              deg(after[k].outer_twist - before[k].outer_twist),
+              deg(std::remainder(after[k].relative - before[k].relative, 2 * 3.141592653589793)));
+      }
     }
     if (!completed) {
       // Where the contact force sits: the ten largest multipliers, by arc length and angle.

@@ -41,6 +41,7 @@
 #include <string>
 #include <vector>
 
+#include "apps/drivers/section_frame.hpp"
 #include "apps/drivers/shell_run.hpp"
 #include "core/dynamics/time_integrator.hpp"
 #include "core/exec/execution_space.hpp"

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <numbers>
 #include <stdexcept>
+#include <string>
 
 #include "apps/drivers/section_frame.hpp"
 
@@ -19,15 +20,65 @@ Eigen::Matrix3d distal_frame(const kernels::ShellSystem& shell, const mesh::Shel
   return section_frame(shell, mesh.node_sets.at("distal"), mesh.node_sets.at("marker")[0], false);
 }
 
+/// The signed angle about `from`'s axis from its marker direction to `to`'s, projected normal
+/// to that axis.
+double angle_between(const Eigen::Matrix3d& from, const Eigen::Matrix3d& to) {
+  const Eigen::Vector3d t = from.col(0), m = from.col(1);
+  Eigen::Vector3d n = to.col(1) - to.col(1).dot(t) * t;
+  n.normalize();
+  return std::atan2(t.dot(m.cross(n)), m.dot(n));
+}
+
+/// The mesh's stations: consecutive blocks of nodes at one arc length (build_tube_mesh numbers
+/// the nodes station by station, the first of each at angle 0, the marker's angle).
+std::vector<std::vector<int>> stations(const mesh::ShellMesh& m) {
+  const std::size_t per = m.node_sets.at("distal").size();
+  std::vector<std::vector<int>> out(m.arc_length.extent(0) / per);
+  for (std::size_t k = 0; k < out.size(); ++k)
+    for (std::size_t j = 0; j < per; ++j) out[k].push_back(int(k * per + j));
+  return out;
+}
+
 }  // namespace
 
 double distal_relative_angle(const AssembledRobot& r) {
-  const Eigen::Matrix3d fo = distal_frame(*r.outer, r.outer_mesh);
-  const Eigen::Matrix3d fi = distal_frame(*r.inner, r.inner_mesh);
-  const Eigen::Vector3d t = fo.col(0), mo = fo.col(1);
-  Eigen::Vector3d mi = fi.col(1) - fi.col(1).dot(t) * t;
-  mi.normalize();
-  return std::atan2(t.dot(mo.cross(mi)), mo.dot(mi));
+  return angle_between(distal_frame(*r.outer, r.outer_mesh), distal_frame(*r.inner, r.inner_mesh));
+}
+
+std::vector<TwistStation> twist_profile(const AssembledRobot& r) {
+  const auto inner = stations(r.inner_mesh), outer = stations(r.outer_mesh);
+  const auto frame = [](const kernels::ShellSystem& sh, const std::vector<int>& ring) {
+    return section_frame(sh, ring, ring[0], false);
+  };
+  // Arc lengths from each tube's own base; the plate is s = 0.
+  const auto plate_s = [](const mesh::ShellMesh& m, const Tube& tube,
+                          const std::vector<int>& ring) {
+    return m.arc_length(std::size_t(ring[0])) - m.arc_length(0) + tube.base_position;
+  };
+  std::vector<TwistStation> out;
+  Eigen::Matrix3d fi_prev = frame(*r.inner, inner[0]), fo_prev;
+  double twist_i = 0.0, twist_o = 0.0;
+  std::size_t ko = 0;
+  for (const std::vector<int>& ring : inner) {
+    const double s = plate_s(r.inner_mesh, r.inner_tube, ring);
+    const Eigen::Matrix3d fi = frame(*r.inner, ring);
+    twist_i += angle_between(fi_prev, fi);
+    fi_prev = fi;
+    if (s < -1e-9) {
+      out.push_back({s, twist_i, 0.0, 0.0});
+      continue;
+    }
+    while (ko < outer.size() && plate_s(r.outer_mesh, r.outer_tube, outer[ko]) < s - 1e-6) ++ko;
+    if (ko == outer.size()) break;
+    if (std::abs(plate_s(r.outer_mesh, r.outer_tube, outer[ko]) - s) > 1e-6)
+      throw std::invalid_argument(
+          "twist_profile: no outer station at the inner's s = " + std::to_string(s) + " mm");
+    const Eigen::Matrix3d fo = frame(*r.outer, outer[ko]);
+    if (ko > 0) twist_o += angle_between(fo_prev, fo);
+    fo_prev = fo;
+    out.push_back({s, twist_i, twist_o, angle_between(fo, fi)});
+  }
+  return out;
 }
 
 std::vector<StaticTurnStep> turn_statically(AssembledRobot& r, const StaticTurnOptions& o) {

@@ -18,6 +18,26 @@ namespace ctrfe::drivers {
 /// in the curvature plane) to the inner tube's, both projected normal to that tangent.
 double distal_relative_angle(const AssembledRobot& robot);
 
+/// One station of the inner tube's mesh (a ring of nodes at one arc length) with the twists
+/// there, all in the current state [rad]. A tube's own twist is the sum of the angles between
+/// its consecutive rings (each about the nearer ring's axis; on a bent tube the projection
+/// errs by the square of the bend between rings), from its base ring.
+struct TwistStation {
+  double s = 0.0;  ///< arc length from the front plate [mm] (the inner tube's base at < 0)
+  double inner_twist = 0.0;  ///< the inner tube's twist from its base ring
+  double outer_twist = 0.0;  ///< the outer tube's from its base ring at the plate (0 at s < 0)
+  /// On the overlap: the angle from the outer tube's ring to the inner tube's at the same s (as
+  /// distal_relative_angle), in (-pi, pi]; 0 behind the plate.
+  double relative = 0.0;
+};
+
+/// The twists along the robot, station by station of the inner tube's mesh. Subtract the
+/// profile at assembly to get what a turn changed: then, on the overlap, relative = alpha_m +
+/// inner_twist - outer_twist, and alpha(s) of DESIGN.md section 4 is the relative angle.
+/// Requires the outer tube's stations to lie at the inner tube's arc lengths on the overlap
+/// (the scenes' meshes do: the same element length from the plate).
+std::vector<TwistStation> twist_profile(const AssembledRobot& robot);
+
 struct StaticTurnStep {
   double alpha_m_deg = 0.0;  ///< the inner base's turn
   double alpha_L_deg = 0.0;  ///< the relative twist at the distal end, unwrapped, 0 at assembly

@@ -93,10 +93,4 @@ struct ShellRunControl {
 /// when a step fails for good.
 RunResult run_shell(const Scene& scene, const ShellRunControl& control = {});
 
-/// A ring's orientation: T the normal of its plane (the cross-section's axis, oriented by the
-/// ring's node order), N towards the marker node projected on the plane, B = T x N; columns of
-/// the matrix. Of the reference or the current configuration.
-Eigen::Matrix3d section_frame(const kernels::ShellSystem& shell, const std::vector<int>& ring,
-                              int marker, bool reference);
-
 }  // namespace ctrfe::drivers

@@ -42,5 +42,39 @@ TEST(RobotTurn, StraightTubesTurnRigidlySoTheDistalTwistIsTheMotorAngle) {
   }
 }
 
+// The twist profile of the same rigid turn: no tube twists anywhere, so every station's own
+// twists are unchanged and the relative angle on the overlap has grown by the motor angle; the
+// stations run from the inner base (s = -18 mm) to the tip (s = 10 mm) at the mesh's spacing.
+// Tolerance as above.
+TEST(RobotTurn, TwistProfileOfARigidTurnIsTheMotorAngleOnTheOverlapAndNoTwist) {
+  Scene scene = load_scene(std::string(CTRFE_SOURCE_DIR) + "/scenes/robot_c.toml",
+                           {{"scene.fidelity", "\"shell\""}});
+  scene.tubes[0].segments = {{SegmentKind::straight, 10.0, 0.0}};
+  scene.tubes[1].segments = {{SegmentKind::straight, 18.0, 0.0},
+                             {SegmentKind::straight, 10.0, 0.0}};
+  AssembledRobot r = straighten_robot(scene);
+  r.holding_force = 1.0;
+  ASSERT_NO_THROW(release_robot(r));
+  const std::vector<TwistStation> before = twist_profile(r);
+  StaticTurnOptions o;
+  o.to_deg = 100.0;
+  o.step_deg = 50.0;
+  ASSERT_TRUE(turn_statically(r, o).back().converged);
+  const std::vector<TwistStation> after = twist_profile(r);
+  ASSERT_EQ(after.size(), before.size());
+  EXPECT_DOUBLE_EQ(after.front().s, -18.0);
+  EXPECT_NEAR(after.back().s, 10.0, 1e-9);
+  int overlap = 0;
+  constexpr double kDeg = 3.141592653589793 / 180.0;
+  for (std::size_t k = 0; k < after.size(); ++k) {
+    EXPECT_NEAR(after[k].inner_twist - before[k].inner_twist, 0.0, 1e-6 * kDeg) << after[k].s;
+    EXPECT_NEAR(after[k].outer_twist - before[k].outer_twist, 0.0, 1e-6 * kDeg) << after[k].s;
+    if (after[k].s < 0.0) continue;
+    ++overlap;
+    EXPECT_NEAR(after[k].relative - before[k].relative, 100.0 * kDeg, 1e-6 * kDeg) << after[k].s;
+  }
+  EXPECT_GE(overlap, 3);  // the plate, the tip and a midside station at least
+}
+
 }  // namespace
 }  // namespace ctrfe::drivers
