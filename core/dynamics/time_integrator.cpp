@@ -515,6 +515,11 @@ bool TimeIntegrator::attempt(double h, Attempt& w) {
       system_.restore(*w.start);
       return false;
     }
+  if (accept_step && !accept_step(h)) {
+    w.newton.why = "the step's acceptance test (accept_step) rejected its end state";
+    system_.restore(*w.start);
+    return false;
+  }
   const Stage& end = w.stages.back();
   t_ += h;
   blas::copy<>(end.v, v_);
@@ -582,10 +587,12 @@ DynamicReport TimeIntegrator::advance_to(double t_end) {
   const double h = path.failed_step, t_start = t_;
   std::ostringstream m;
   m.precision(12);
-  m << scheme_->describe() << ": Newton failed in sub-step " << (w.failed_substep + 1) << "/"
-    << scheme_->substeps()
-    << " (to t = " << t_start + (w.failed_substep >= 0 ? w.sub.fraction : 1.0) * h
-    << ") of the step from t = " << t_start << " with dt = " << scientific(h) << " after "
+  if (w.failed_substep >= 0)
+    m << scheme_->describe() << ": Newton failed in sub-step " << (w.failed_substep + 1) << "/"
+      << scheme_->substeps() << " (to t = " << t_start + w.sub.fraction * h << ")";
+  else
+    m << scheme_->describe() << ": converged but rejected";
+  m << " of the step from t = " << t_start << " with dt = " << scientific(h) << " after "
     << options_.stepping.max_cuts << " step cuts (nominal dt " << scientific(options_.dt)
     << "): " << w.newton.why << "; relative residual history:";
   for (double x : w.newton.residuals) m << " " << scientific(x);

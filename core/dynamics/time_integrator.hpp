@@ -172,6 +172,12 @@ class TimeIntegrator {
   /// Called with the initial state's record in initialize(), then after every accepted step
   /// (progress, ETA, output).
   std::function<void(const StepRecord&)> on_step;
+  /// Asked after every attempt whose sub-steps all converged, with the system at the attempt's
+  /// end state and the attempt's step size: false rejects the step as if Newton had failed
+  /// (restored, cut, retried smaller; the step grows back after easy steps). An accuracy bound
+  /// that Newton's test does not see: how far an output of interest may move in one step, so
+  /// that a fast event (a snap) is stepped through finely. None: every converged step stands.
+  std::function<bool(double h)> accept_step;
 
  private:
   struct Attempt;

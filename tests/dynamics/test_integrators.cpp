@@ -761,6 +761,43 @@ TEST(DynamicsAdaptive, HardStepIsCutAndTheStepGrowsBack) {
   EXPECT_NEAR(sys->u()[0], u, 1e-9 * u);
 }
 
+TEST(DynamicsAdaptive, AcceptanceTestBoundsTheMotionPerStepAndTheStepGrowsBack) {
+  // accept_step as an accuracy bound: an undamped oscillator (T = 1 s, u0 = 1) stepped at T / 10
+  // with no step allowed to move u by more than 0.25. Mid-swing (|v| = 2 pi) a nominal step
+  // moves u by 0.63, so it must be cut (to T / 40); near the turning points it moves u by
+  // omega^2 dt^2 / 2 = 0.2 and stands, so the step must grow back to nominal. Every accepted step
+  // keeps the bound exactly (the test is applied to the state that is accepted), and the
+  // rejections are counted as cuts.
+  auto sys = oscillator(1.0, 0.0, 4 * pi * pi);
+  sys->u()[0] = 1.0;
+  dyn::DynamicOptions o = default_options(0.1);
+  dyn::TimeIntegrator ti(*sys, dyn::make_scheme("bathe"), o);
+  double u_start = 1.0, largest_move = 0.0;
+  ti.accept_step = [&](double) { return std::abs(sys->u()[0] - u_start) <= 0.25; };
+  ti.on_step = [&](const dyn::StepRecord&) {
+    largest_move = std::max(largest_move, std::abs(sys->u()[0] - u_start));
+    u_start = sys->u()[0];
+  };
+  ti.initialize(0.0);
+  const dyn::DynamicReport rep = ti.advance_to(2.0);
+  ASSERT_TRUE(rep.completed) << rep.message;
+  std::printf(
+      "[ dynamics ] acceptance bound: %ld steps, %ld cuts, dt %.4g .. %.4g, largest move %.3f\n",
+      rep.steps, rep.cuts, rep.smallest_step, rep.largest_step, largest_move);
+  EXPECT_LE(largest_move, 0.25);
+  EXPECT_GE(rep.cuts, 4);  // at least one per half period (four in 2 s)
+  EXPECT_LE(rep.smallest_step, 0.1 / 4);
+  EXPECT_DOUBLE_EQ(rep.largest_step, 0.1);
+  // A bound no step can meet ends the run with a diagnosis that says so.
+  dyn::TimeIntegrator t2(*sys, dyn::make_scheme("bathe"), o);
+  t2.accept_step = [](double) { return false; };
+  t2.initialize(0.0);
+  const dyn::DynamicReport r2 = t2.advance_to(1.0);
+  EXPECT_FALSE(r2.completed);
+  EXPECT_NE(r2.message.find("converged but rejected"), std::string::npos) << r2.message;
+  EXPECT_NE(r2.message.find("acceptance test"), std::string::npos) << r2.message;
+}
+
 TEST(DynamicsAdaptive, AStepThatCannotConvergeIsDiagnosed) {
   // The system rejects every configuration from t = 0.55 s on (a structure that breaks): the
   // integrator must creep up to it by halving, then stop after max_cuts halvings in a row with
