@@ -7,6 +7,12 @@
 ///   build/perf/robot_assembly SCENE [--set key=value]... [--threads N] [--load-steps K]
 ///                             [--tolerance T] [--max-cuts C] [--geometric-stiffness] [--turn DEG
 ///                             [--turn-step DEG] [--profile]]
+///                             [--dynamic [--damping C] [--friction MU] [--max-tip-turn DEG]]
+///
+/// --dynamic actuates the assembled robot in time (apps/drivers/robot_actuation.hpp) on the
+/// scene's [actuation] sweep (set its range with --set actuation.to_deg=...) at
+/// shell.rate_deg_per_s, one step per actuation.step_deg, the contact damping C [N s/mm^3] both
+/// normal and tangential.
 ///
 /// Prints the mesh, the straightened energy, then one JSON line: completed, wall seconds of the
 /// straightening and of the release, load steps, cuts, Newton iterations, the energies, and on
@@ -23,6 +29,7 @@
 #include <string>
 #include <vector>
 
+#include "apps/drivers/robot_actuation.hpp"
 #include "apps/drivers/robot_turn.hpp"
 #include "core/exec/execution_space.hpp"
 #include "core/model/shell_mesh_plan.hpp"
@@ -35,7 +42,8 @@ int main(int argc, char** argv) {
     std::fprintf(stderr,
                  "usage: robot_assembly SCENE [--set key=value]... [--threads N] "
                  "[--load-steps K] [--tolerance T] [--max-cuts C] [--geometric-stiffness] [--turn "
-                 "DEG [--turn-step DEG] [--profile]]\n");
+                 "DEG [--turn-step DEG] [--profile]] [--dynamic [--damping C] [--friction MU] "
+                 "[--max-tip-turn DEG]]\n");
     return 2;
   }
   std::vector<Override> overrides{{"scene.fidelity", "\"shell\""}};
@@ -43,7 +51,8 @@ int main(int argc, char** argv) {
   drivers::RobotAssemblyOptions options;
   drivers::StaticTurnOptions turn;
   turn.to_deg = 0.0;
-  bool profile = false;
+  bool profile = false, dynamic = false;
+  drivers::RobotActuationOptions actuation;
   for (int i = 2; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--set" && i + 1 < argc) {
@@ -60,6 +69,15 @@ int main(int argc, char** argv) {
       options.release.max_cuts = std::atoi(argv[++i]);
     } else if (a == "--tolerance" && i + 1 < argc) {
       options.release.tolerance = std::atof(argv[++i]);
+    } else if (a == "--dynamic") {
+      dynamic = true;
+    } else if (a == "--damping" && i + 1 < argc) {
+      actuation.dissipation.damping_normal = actuation.dissipation.damping_tangential =
+          std::atof(argv[++i]);
+    } else if (a == "--friction" && i + 1 < argc) {
+      actuation.dissipation.friction = std::atof(argv[++i]);
+    } else if (a == "--max-tip-turn" && i + 1 < argc) {
+      actuation.max_tip_turn_deg = std::atof(argv[++i]);
     } else if (a == "--profile") {
       profile = true;
     } else if (a == "--geometric-stiffness") {
@@ -117,6 +135,33 @@ int main(int argc, char** argv) {
               deg(after[k].outer_twist - before[k].outer_twist),
               deg(std::remainder(after[k].relative - before[k].relative, 2 * 3.141592653589793)));
       }
+    }
+    if (completed && dynamic) {
+      actuation.legs = drivers::actuation_schedule(scene.actuation, scene.shell.rate_deg_per_s);
+      actuation.dt = scene.actuation.step_deg / scene.shell.rate_deg_per_s;
+      const double end = actuation.legs.back().t1;
+      actuation.on_step = [end](const drivers::ActuationStep& s) {
+        const double eta = s.time > 0 ? s.seconds * (end - s.time) / s.time : 0.0;
+        std::fprintf(
+            stderr,
+            "  step %5ld t %.5f s dt %.2e %s alpha_m %7.2f alpha(L) %8.3f deg, %2d Newton, "
+            "%d cuts, %4d contacts, max %.3g N, U %.4g K %.3g D %.3g W %.4g mJ, %.0f s, ETA "
+            "%.0f s\n",
+            s.step, s.time, s.dt, s.direction.c_str(), s.alpha_m_deg, s.alpha_L_deg, s.newton,
+            s.cuts, s.contacts, s.max_lambda, s.strain_energy + s.contact_energy, s.kinetic_energy,
+            s.damping_work, s.input_work, s.seconds, eta);
+      };
+      const drivers::ActuationReport a = drivers::actuate_robot(r, actuation);
+      if (!a.completed) std::fprintf(stderr, "%s\n", a.message.c_str());
+      for (const drivers::Snap& sn : a.snaps)
+        std::printf("snap %s at alpha_m %.2f deg: alpha(L) jumps %.2f deg\n", sn.direction.c_str(),
+                    sn.alpha_m_deg, sn.jump_deg);
+      std::printf(
+          "{\"actuation_completed\": %s, \"steps\": %ld, \"cuts\": %ld, \"newton\": %ld, "
+          "\"seconds\": %.1f}\n",
+          a.completed ? "true" : "false", a.totals.steps, a.totals.cuts, a.totals.newton_iterations,
+          a.steps.empty() ? 0.0 : a.steps.back().seconds);
+      completed = a.completed;
     }
     if (!completed) {
       // Where the contact force sits: the ten largest multipliers, by arc length and angle.

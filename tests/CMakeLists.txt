@@ -120,6 +120,7 @@ ctrfe_add_test(test_verification SOURCES verification/test_verification_suite.cp
 ctrfe_add_test(test_verification_meshes SOURCES verification/test_benchmark_meshes.cpp
                LIBS ctrfe_verification)
 ctrfe_add_test(test_drivers SOURCES drivers/test_robot_assembly.cpp drivers/test_robot_turn.cpp
+  drivers/test_robot_actuation.cpp
                LIBS ctrfe_drivers ctrfe_io ctrfe_verification)
 ctrfe_add_test(test_newton SOURCES solvers/test_newton.cpp solvers/test_increment_control.cpp
                LIBS ctrfe_core)

@@ -7,6 +7,8 @@ add_library(ctrfe_drivers
   shell_run.cpp
   robot_assembly.cpp
   robot_turn.cpp
+  robot_actuation.cpp
+  actuation_schedule.cpp
   section_frame.cpp
 )
 target_include_directories(ctrfe_drivers PUBLIC ${PROJECT_SOURCE_DIR})

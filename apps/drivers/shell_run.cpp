@@ -8,6 +8,7 @@
 #include <numbers>
 #include <string>
 
+#include "apps/drivers/actuation_schedule.hpp"
 #include "apps/drivers/section_frame.hpp"
 #include "core/dynamics/schemes.hpp"
 #include "core/dynamics/time_integrator.hpp"
@@ -32,30 +33,6 @@ using Vec3 = Eigen::Vector3d;
 using Mat3 = Eigen::Matrix3d;
 using std::numbers::pi;
 constexpr double kDeg = pi / 180.0;
-
-/// One leg of the base's schedule: the angle goes linearly from a0 to a1 over [t0, t1].
-struct Leg {
-  std::string direction;
-  double a0_deg = 0.0, a1_deg = 0.0, t0 = 0.0, t1 = 0.0;
-};
-
-std::vector<Leg> schedule(const ActuationSweep& act, double rate_deg_per_s) {
-  const double span = act.to_deg - act.from_deg, duration = span / rate_deg_per_s;
-  std::vector<Leg> legs;
-  if (act.cw) legs.push_back({"cw", act.from_deg, act.to_deg, 0.0, duration});
-  const double t0 = legs.empty() ? 0.0 : legs.back().t1;
-  if (act.ccw) legs.push_back({"ccw", act.to_deg, act.from_deg, t0, t0 + duration});
-  return legs;
-}
-
-double angle_at(const std::vector<Leg>& legs, double t) {
-  for (const Leg& l : legs)
-    if (t <= l.t1 || &l == &legs.back()) {
-      const double f = std::clamp((t - l.t0) / (l.t1 - l.t0), 0.0, 1.0);
-      return l.a0_deg + f * (l.a1_deg - l.a0_deg);
-    }
-  return legs.back().a1_deg;
-}
 
 dynamics::LinearSolver linear_solver(const std::string& name) {
   if (name == "direct") return dynamics::LinearSolver::direct;
@@ -93,7 +70,7 @@ RunResult run_shell(const Scene& scene, const ShellRunControl& control) {
         std::to_string(scene.tubes.size()) + " tubes");
   const Tube& tube = scene.tubes.front();
   const ShellOptions& o = scene.shell;
-  const std::vector<Leg> legs = schedule(scene.actuation, o.rate_deg_per_s);
+  const std::vector<ActuationLeg> legs = actuation_schedule(scene.actuation, o.rate_deg_per_s);
   const double start_deg = legs.front().a0_deg;
 
   mesh::ShellMesh m = tube_mesh(tube, o);
@@ -108,7 +85,8 @@ RunResult run_shell(const Scene& scene, const ShellRunControl& control) {
                               o.mass == "consistent" ? MassKind::consistent : MassKind::lumped));
   sys.prescribe(m.node_sets.at("base"), [&legs, start_deg](double t) {
     RigidMotion r;
-    r.rotation = Eigen::AngleAxisd((angle_at(legs, t) - start_deg) * kDeg, Vec3::UnitZ()).matrix();
+    r.rotation =
+        Eigen::AngleAxisd((motor_angle_at(legs, t) - start_deg) * kDeg, Vec3::UnitZ()).matrix();
     return r;
   });
   // The base turns the whole free tube with it: carry the free nodes along (the predictor that
@@ -157,7 +135,7 @@ RunResult run_shell(const Scene& scene, const ShellRunControl& control) {
   const long nominal_steps = long(std::llround(end_time / opt.dt));
   std::string direction = legs.front().direction;
   ti.on_step = [&](const dynamics::StepRecord& rec) {
-    const double alpha_m = angle_at(legs, rec.time);
+    const double alpha_m = motor_angle_at(legs, rec.time);
     const Mat3 f = section_frame(shell, distal, marker, false);
     const Mat3 rel = f * distal_ref.transpose();  // the distal section's turn since the start
     const double about_z = std::atan2(rel(1, 0) - rel(0, 1), rel(0, 0) + rel(1, 1));

@@ -551,6 +551,7 @@ bool TimeIntegrator::try_step(double h) {
     ++totals_.cuts;
     ++pending_cuts_;
     totals_.last_residuals = w.newton.residuals;
+    totals_.last_failure = w.newton.why;
   }
   return ok;
 }

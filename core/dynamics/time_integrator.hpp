@@ -133,6 +133,7 @@ struct DynamicReport {
   /// Newton failed, and the residual history of the last attempt.
   std::string message;
   std::vector<double> last_residuals;  ///< ||R|| / scale of the last failed attempt
+  std::string last_failure;            ///< why the last failed attempt failed (empty: none)
   double failed_time = std::numeric_limits<double>::quiet_NaN();  ///< start of that attempt
   double failed_step = std::numeric_limits<double>::quiet_NaN();  ///< its step size
 };
