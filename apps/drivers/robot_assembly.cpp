@@ -47,6 +47,7 @@ mesh::ShellMesh robot_tube_mesh(const Tube& tube, const ShellOptions& o, double 
 contact::TubePairOptions robot_contact_options() {
   contact::TubePairOptions o;
   o.projection.free_edge_band = 0.05;
+  o.eps_N = 1e-4;
   return o;
 }
 

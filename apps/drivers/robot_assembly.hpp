@@ -52,7 +52,15 @@ void straighten(kernels::ShellSystem& shell, const mesh::ShellMesh& mesh,
 /// The contact options of a robot: TubePairOptions' defaults with the fringe beyond the bore's
 /// free edges on (ProjectionOptions::free_edge_band 0.05 mm): the inner tube's rings sit at the
 /// bore's mouth and tip (the scenes' tubes end level), where a contact that vanishes as a node
-/// crosses the edge stops Newton (robot A stalled at mu 0.83 without it).
+/// crosses the edge stops Newton (robot A stalled at mu 0.83 without it); and the barrier's
+/// eps_N 1e-4 N mm instead of 1e-5. A turn passes the tubes' bending couple from tube to tube
+/// through a few tip-ring nodes (robot C, coarse, at 10 deg: up to 1 N on one node), which at
+/// eps_N 1e-5 sit 1e-5 mm from the bore, where a Newton step's second-order error in the gap
+/// (sliding delta across a face of curvature 1 / 1.1 mm: delta^2 / 2.2) closes them through it:
+/// 17 cuts and 240 Newton iterations over a 10 deg turn of robot C cut to 40 mm, against 3
+/// and 75 at 1e-4 (1e-3: none and 23). The price is the barrier's reach into the clearance,
+/// g = eps_N / lambda: alpha(L) of robot C at 10 deg moves from 3.385 (1e-5) to 3.375 (1e-4,
+/// -0.3 %) and 3.318 deg (1e-3, -2 %).
 contact::TubePairOptions robot_contact_options();
 
 struct RobotAssemblyOptions {
