@@ -13,6 +13,9 @@
 #include <sstream>
 
 #include "apps/commands.hpp"
+#include "apps/drivers/kinematic_run.hpp"
+#include "apps/drivers/robot_run.hpp"
+#include "apps/drivers/shell_run.hpp"
 #include "apps/eta_clock.hpp"
 #include "apps/exit_status.hpp"
 #include "apps/interrupt.hpp"
@@ -21,7 +24,6 @@
 #include "core/exec/execution_space.hpp"
 #include "core/exec/profiling.hpp"
 #include "core/kinematic/branch_tracer.hpp"
-#include "apps/drivers/kinematic_run.hpp"
 #include "core/kinematic/two_tube_scalar.hpp"
 #include "core/model/run_estimate.hpp"
 #include "io/input_file.hpp"
@@ -29,7 +31,6 @@
 #include "io/safe_output.hpp"
 #include "io/verification_scene.hpp"
 #include "io/xdmf_writer.hpp"
-#include "apps/drivers/shell_run.hpp"
 
 namespace ctrfe::app {
 
@@ -113,6 +114,11 @@ double max_lag_deg(const RunResult& r) {
   return std::nan("");
 }
 
+/// A two-tube scene at the shell fidelity: the robot run (assembly, then actuation with contact).
+bool is_robot(const Scene& scene) {
+  return scene.fidelity == Fidelity::shell && scene.tubes.size() == 2;
+}
+
 /// Every file a run writes, checked before it starts and claimed for its whole length.
 struct RunOutputs {
   std::string results, xdmf, png, checkpoint;  ///< png, checkpoint: "" when not written
@@ -129,7 +135,8 @@ RunOutputs plan_outputs(const RunOptions& o, const Scene& scene) {
   if (o.plot)
     out.png = own_path ? std::filesystem::path(o.out).replace_extension(".png").string()
                        : scene.output.plot;
-  if (scene.fidelity == Fidelity::shell) out.checkpoint = checkpoint_path(out.results);
+  if (scene.fidelity == Fidelity::shell && !is_robot(scene))
+    out.checkpoint = checkpoint_path(out.results);
 
   check_output_path(out.results, key, origin);
   check_output_path(out.xdmf, key + " (its XDMF file)", origin);
@@ -240,6 +247,24 @@ std::optional<RunResult> run_shell_fidelity(const RunOptions& o, const Scene& sc
   return result;
 }
 
+/// The robot's shell run with its progress: the phases, then the time steps.
+RunResult run_robot_fidelity(const Scene& scene) {
+  drivers::RobotRunControl control;
+  control.phase = [](const std::string& what) {
+    std::fprintf(stderr, "[shell] %s\n", what.c_str());
+  };
+  control.progress = ShellProgressPrinter{};
+  control.cancelled = [] { return interrupt_signal() != 0; };
+  try {
+    return drivers::run_robot(scene, control);
+  } catch (const drivers::RobotRunCancelled& e) {
+    throw_if_interrupted((std::string(e.what()) + "; nothing written").c_str());
+    throw ModelFailure(std::string(e.what()) + "; nothing written");
+  } catch (const drivers::ShellRunError& e) {
+    throw ModelFailure(std::string(e.what()) + "; no results written");
+  }
+}
+
 }  // namespace
 
 int run_command(const RunOptions& o) {
@@ -272,12 +297,17 @@ int run_command(const RunOptions& o) {
     throw SceneError(o.scene_path, "scene.fidelity",
                      "\"rod\" is not available in this version of ctrfe; available: "
                      "\"kinematic\", \"shell\"");
-  if (scene.fidelity == Fidelity::shell && scene.tubes.size() != 1)
+  if (scene.fidelity == Fidelity::shell && scene.tubes.size() > 2)
     throw SceneError(o.scene_path, "tubes",
-                     "fidelity \"shell\" runs a single tube in this version (tubes interact "
-                     "only through contact, not yet behind ctrfe run); the scene has " +
+                     "fidelity \"shell\" runs one tube or a two-tube robot in this version; the "
+                     "scene has " +
                          std::to_string(scene.tubes.size()) + " tubes");
   refuse_shell_only_options(o, scene);
+  if (is_robot(scene))
+    if (const char* option = shell_only_option(o))
+      throw UsageError(option, o.scene_path +
+                                   " is a two-tube robot: its shell run keeps no checkpoint in "
+                                   "this version, so it cannot stop early or resume");
   const RunOutputs out = plan_outputs(o, scene);
   install_interrupt_handlers();
   exec::initialize(o.threads);
@@ -297,7 +327,9 @@ int run_command(const RunOptions& o) {
   RunResult result;
   {
     exec::profiling::ScopedRegion phase("solve");
-    if (scene.fidelity == Fidelity::shell) {
+    if (is_robot(scene)) {
+      result = run_robot_fidelity(scene);
+    } else if (scene.fidelity == Fidelity::shell) {
       std::optional<RunResult> finished = run_shell_fidelity(o, scene, out);
       if (!finished) return exit_success;  // --stop-after: the checkpoint is written
       result = std::move(*finished);
@@ -322,7 +354,7 @@ int run_command(const RunOptions& o) {
   }
   write_backbones_xdmf(out.xdmf, out.results, result);
   print_sweeps(result);
-  if (!result.time_series.empty())
+  if (!result.time_series.empty() && !std::isnan(max_lag_deg(result)))
     std::printf("time series: %zu states, largest lag of the distal section %.3e deg\n",
                 result.time_series.front().values.size(), max_lag_deg(result));
   std::printf("results: %s\nParaView backbones: %s\n", out.results.c_str(), out.xdmf.c_str());

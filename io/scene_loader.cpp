@@ -588,6 +588,20 @@ ShellOptions read_shell(const Section& s) {
   return o;
 }
 
+ContactOptions read_contact(const Section& s) {
+  s.allow_only(
+      {"damping_normal", "damping_tangential", "friction", "friction_velocity", "barrier"});
+  ContactOptions o;
+  o.damping_normal = s.number("damping_normal", closed_interval(0.0, 1e6), o.damping_normal);
+  o.damping_tangential =
+      s.number("damping_tangential", closed_interval(0.0, 1e6), o.damping_tangential);
+  o.friction = s.number("friction", closed_interval(0.0, 10.0), o.friction);
+  o.friction_velocity =
+      s.number("friction_velocity", left_open_interval(0.0, 1e6), o.friction_velocity);
+  o.barrier = s.number("barrier", closed_interval(1e-9, 1.0), o.barrier);
+  return o;
+}
+
 /// A scene's output path is relative and stays inside the working directory (docs/scenes.md,
 /// [output]; the rule is io/safe_output.hpp's). What lies on disk at the path is checked when a
 /// run starts.
@@ -675,7 +689,8 @@ OutputOptions read_output(const Section& s, const std::string& scene_name) {
 Scene validate(const toml::table& root, const std::string& source) {
   const Section top(source, &root, "");
   top.allow_only(
-      {"scene", "materials", "tubes", "actuation", "kinematic", "shell", "limits", "output"});
+      {"scene", "materials", "tubes", "actuation", "kinematic", "shell", "contact", "limits",
+       "output"});
   Scene scene;
   scene.source = source;
   read_header(top.table("scene"), scene);
@@ -684,6 +699,7 @@ Scene validate(const toml::table& root, const std::string& source) {
   scene.actuation = read_actuation(top.table("actuation"), scene.tubes);
   scene.kinematic = read_kinematic(top.table("kinematic"));
   scene.shell = read_shell(top.table("shell"));
+  scene.contact = read_contact(top.table("contact"));
   scene.limits = read_limits(top.table("limits"));
   scene.output = read_output(top.table("output"), scene.name);
   check_shell_mesh(top, scene);

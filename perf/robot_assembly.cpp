@@ -155,9 +155,10 @@ int main(int argc, char** argv) {
       };
       const drivers::ActuationReport a = drivers::actuate_robot(r, actuation);
       if (!a.completed) std::fprintf(stderr, "%s\n", a.message.c_str());
-      for (const drivers::Snap& sn : a.snaps)
-        std::printf("snap %s at alpha_m %.2f deg: alpha(L) jumps %.2f deg\n", sn.direction.c_str(),
-                    sn.alpha_m_deg, sn.jump_deg);
+      for (const drivers::TipSnap& sn : a.snaps)
+        std::printf("snap %s at alpha_m %.2f deg: alpha(L) %.2f -> %.2f deg\n",
+                    sn.direction.c_str(), sn.alpha_m_deg, sn.alpha_L_before_deg,
+                    sn.alpha_L_after_deg);
       std::printf(
           "{\"actuation_completed\": %s, \"steps\": %ld, \"cuts\": %ld, \"newton\": %ld, "
           "\"seconds\": %.1f}\n",

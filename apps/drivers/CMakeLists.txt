@@ -8,6 +8,7 @@ add_library(ctrfe_drivers
   robot_assembly.cpp
   robot_turn.cpp
   robot_actuation.cpp
+  robot_run.cpp
   actuation_schedule.cpp
   section_frame.cpp
 )

@@ -44,30 +44,39 @@ double base_torque(const AssembledRobot& r, const dynamics::Vector& f) {
 }
 
 /// Per leg, the run of consecutive steps steeper than `slope` whose alpha(L) moved most.
-std::vector<Snap> find_snaps(const std::vector<ActuationStep>& steps, double slope) {
-  std::vector<Snap> snaps;
-  Snap best, run;
+std::vector<TipSnap> find_snaps(const std::vector<ActuationStep>& steps, double slope) {
+  std::vector<TipSnap> snaps;
+  TipSnap best, run;
+  const auto jump = [](const TipSnap& e) {
+    return std::abs(e.alpha_L_after_deg - e.alpha_L_before_deg);
+  };
+  bool in_run = false;
   const auto close_run = [&] {
-    if (std::abs(run.jump_deg) > std::abs(best.jump_deg)) best = run;
-    run.jump_deg = 0.0;
+    if (in_run && jump(run) > jump(best)) best = run;
+    in_run = false;
+  };
+  const auto close_leg = [&] {
+    close_run();
+    if (jump(best) > 0.0) snaps.push_back(best);
   };
   for (std::size_t k = 1; k < steps.size(); ++k) {
     const ActuationStep &p = steps[k - 1], &s = steps[k];
     if (s.direction != best.direction) {  // a new leg (the first included)
-      close_run();
-      if (best.jump_deg != 0.0) snaps.push_back(best);
-      best = run = {s.direction, 0.0, 0.0};
+      if (k > 1) close_leg();
+      best = {s.direction, 0.0, 0.0, 0.0};
+      in_run = false;
     }
     const double dm = s.alpha_m_deg - p.alpha_m_deg, dl = s.alpha_L_deg - p.alpha_L_deg;
     if (std::abs(dl) > slope * std::abs(dm)) {
-      run.jump_deg += dl;
+      if (!in_run) run = {s.direction, s.alpha_m_deg, p.alpha_L_deg, s.alpha_L_deg};
+      in_run = true;
       run.alpha_m_deg = s.alpha_m_deg;
+      run.alpha_L_after_deg = s.alpha_L_deg;
     } else {
       close_run();
     }
   }
-  close_run();
-  if (best.jump_deg != 0.0) snaps.push_back(best);
+  if (steps.size() > 1) close_leg();
   return snaps;
 }
 
@@ -91,9 +100,11 @@ ActuationReport actuate_robot(AssembledRobot& r, const RobotActuationOptions& o)
   kernels::ShellDynamics dyn_o(*r.outer, tube_mass(r.outer_mesh, r.outer_tube, o.mass));
   kernels::ShellDynamics dyn_i(*r.inner, tube_mass(r.inner_mesh, r.inner_tube, o.mass));
   const std::vector<ActuationLeg>& legs = o.legs;
-  dyn_i.prescribe(base, [&legs](double t) {
+  // The assembled state is the schedule's first angle.
+  const double a0 = legs.front().a0_deg;
+  dyn_i.prescribe(base, [&legs, a0](double t) {
     kernels::RigidMotion m;
-    m.rotation = Eigen::AngleAxisd(motor_angle_at(legs, t) * kDeg, Eigen::Vector3d::UnitZ())
+    m.rotation = Eigen::AngleAxisd((motor_angle_at(legs, t) - a0) * kDeg, Eigen::Vector3d::UnitZ())
                      .toRotationMatrix();
     return m;
   });
@@ -101,8 +112,8 @@ ActuationReport actuate_robot(AssembledRobot& r, const RobotActuationOptions& o)
   dynamics::DynamicOptions opt;
   opt.dt = o.dt;
   opt.newton = o.newton;
-  opt.newton.absolute_tolerance = std::max(opt.newton.absolute_tolerance,
-                                           o.force_tolerance * r.holding_force);
+  opt.newton.absolute_tolerance =
+      std::max(opt.newton.absolute_tolerance, o.force_tolerance * r.holding_force);
   opt.stepping = o.stepping;
   opt.record_series = false;
   dynamics::TimeIntegrator ti(system, dynamics::make_scheme(o.scheme), opt);
@@ -127,7 +138,7 @@ ActuationReport actuate_robot(AssembledRobot& r, const RobotActuationOptions& o)
     s.dt = rec.dt;
     s.direction = legs[leg].direction;
     s.alpha_m_deg = motor_angle_at(legs, rec.time);
-    s.alpha_L_deg = unwrapped / kDeg;
+    s.alpha_L_deg = a0 + unwrapped / kDeg;
     s.newton = rec.newton_iterations;
     s.cuts = rec.cuts;
     const contact::ContactSummary c = r.pair->summary(0.0);

@@ -50,18 +50,19 @@ struct ActuationStep {
   double seconds = 0.0;       ///< wall time since the start
 };
 
-/// A snap of one leg: the step where alpha(L) moved most against the motor.
-struct Snap {
+/// A snap of one leg: the run of steps where alpha(L) moved most against the motor.
+struct TipSnap {
   std::string direction;
-  double alpha_m_deg = 0.0;  ///< the motor angle at the step's end
-  double jump_deg = 0.0;     ///< the change of alpha(L) over the event (consecutive steps whose
-                             ///< slope d alpha(L) / d alpha_m exceeded snap_slope)
+  double alpha_m_deg = 0.0;         ///< the motor angle at the event's end
+  double alpha_L_before_deg = 0.0;  ///< alpha(L) before the event (consecutive steps whose
+  double alpha_L_after_deg = 0.0;   ///< slope d alpha(L) / d alpha_m exceeded snap_slope) and after
 };
 
 struct RobotActuationOptions {
-  std::vector<ActuationLeg> legs;  ///< the motor angle from assembly (0 there); not empty
-  double dt = 0.0;                 ///< nominal step [s], > 0
-  double max_tip_turn_deg = 5.0;   ///< largest change of alpha(L) in one accepted step, > 0
+  /// The motor's schedule; the assembled state is its first angle. Not empty.
+  std::vector<ActuationLeg> legs;
+  double dt = 0.0;                ///< nominal step [s], > 0
+  double max_tip_turn_deg = 5.0;  ///< largest change of alpha(L) in one accepted step, > 0
   /// A step whose |d alpha(L) / d alpha_m| exceeds this is part of a snap (the quasi-static
   /// curve's steepest slope away from a fold is a few: robot C's kinematic curve 3.2 at 0 deg).
   double snap_slope = 10.0;
@@ -88,7 +89,7 @@ struct ActuationReport {
   bool completed = false;
   std::string message;  ///< the integrator's diagnosis when not completed
   std::vector<ActuationStep> steps;
-  std::vector<Snap> snaps;  ///< per leg, where one happened
+  std::vector<TipSnap> snaps;  ///< per leg, where one happened
   dynamics::DynamicReport totals;
 };
 

@@ -65,8 +65,8 @@ RunResult run_shell(const Scene& scene, const ShellRunControl& control) {
         "the checkpoint is of another scene (or other --set overrides) than this run's");
   if (scene.tubes.size() != 1)
     throw std::invalid_argument(
-        "fidelity \"shell\" runs a single tube in this version (tubes interact only through "
-        "contact, which is not available yet); the scene has " +
+        "run_shell runs a single tube (a two-tube robot: run_robot, robot_run.hpp); the scene "
+        "has " +
         std::to_string(scene.tubes.size()) + " tubes");
   const Tube& tube = scene.tubes.front();
   const ShellOptions& o = scene.shell;

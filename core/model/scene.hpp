@@ -73,6 +73,17 @@ struct ShellOptions {
   double backbone_every_deg = 30.0;  ///< spacing of the stored centrelines (ParaView)
 };
 
+/// Tube-tube contact at the shell fidelity of a two-tube scene (docs/scenes.md, [contact];
+/// contact/tube_pair_dynamics.hpp): the dissipation of eq. (14) per unit contact area, so that
+/// it means the same on every mesh, Coulomb friction, and the barrier's strength.
+struct ContactOptions {
+  double damping_normal = 0.0;      ///< c_N [N s / mm^3]
+  double damping_tangential = 0.0;  ///< c_T [N s / mm^3]
+  double friction = 0.0;            ///< mu
+  double friction_velocity = 1e-3;  ///< eps_T of the regularised Coulomb law [mm/s]
+  double barrier = 1e-4;            ///< eps_N: lambda = eps_N / g [N mm]
+};
+
 /// Bounds on a run's work ([limits] in docs/scenes.md): the scene loader refuses a scene whose
 /// estimate (core/model/run_estimate.hpp) exceeds one, naming the key that drives it.
 struct RunLimits {
@@ -95,6 +106,7 @@ struct Scene {
   ActuationSweep actuation;
   KinematicOptions kinematic;
   ShellOptions shell;
+  ContactOptions contact;
   RunLimits limits;
   OutputOptions output;
   std::string resolved_text;  ///< the scene as TOML after --set overrides, stored with the results

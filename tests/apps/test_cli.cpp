@@ -94,13 +94,56 @@ TEST_F(Cli, UnavailableFidelityIsABadInput) {
   EXPECT_EQ(o.status, 2) << o.out;
   EXPECT_NE(o.out.find("scene.fidelity"), std::string::npos) << o.out;
   EXPECT_TRUE(fs::is_empty(dir_));
-  // The shell fidelity runs one tube; a robot's two need contact, not yet available.
-  const Outcome two =
-      run_ctrfe("run " + scene("robot_c") + " --fidelity shell --out " + (dir_ / "s.h5").string());
+  // A robot's shell run keeps no checkpoint yet: the options that need one are refused.
+  const Outcome two = run_ctrfe("run " + scene("robot_c") + " --fidelity shell --out " +
+                                (dir_ / "s.h5").string() + " --stop-after 3");
   EXPECT_EQ(two.status, 2) << two.out;
-  EXPECT_NE(two.out.find("tubes: fidelity \"shell\" runs a single tube"), std::string::npos)
-      << two.out;
+  EXPECT_NE(two.out.find("--stop-after"), std::string::npos) << two.out;
+  EXPECT_NE(two.out.find("keeps no checkpoint"), std::string::npos) << two.out;
   EXPECT_TRUE(fs::is_empty(dir_));
+}
+
+// A robot at the shell fidelity from its scene file: robot C cut to a 40 mm overlap, assembled,
+// turned CW to 6 deg and back in 2 deg steps at 36 deg/s without damping. The results hold both
+// sweeps and the time series, and they obey what the physics says with no reference code: the
+// motor's work at the turn's end is the energy stored (strain, barrier, kinetic) and dissipated
+// (none here), to 1 % (the test of the driver, tests/drivers/test_robot_actuation.cpp, finds
+// 0.05 %); without damping the loop has no width (the tubes at 36 deg/s are quasi-static:
+// 1e-3 deg, far above the 1e-4 deg the statics' residual leaves).
+TEST_F(Cli, RobotShellRunAssemblesTurnsAndWritesTheEnergyBalance) {
+  const fs::path h5 = dir_ / "r.h5";
+  const Outcome o =
+      run_ctrfe("run " + scene("robot_c") + " --fidelity shell --out " + h5.string() +
+                " --set tubes[0].segments[0].length=40.0 --set tubes[1].segments[1].length=40.0"
+                " --set actuation.to_deg=6.0 --set actuation.step_deg=2.0 --no-plot --json");
+  ASSERT_EQ(o.status, 0) << o.out;
+  EXPECT_NE(o.out.find("[shell] release"), std::string::npos) << o.out;
+  EXPECT_NE(o.out.find("[shell] step"), std::string::npos) << o.out;
+  EXPECT_NE(last_line(o.out).find("\"fidelity\":\"shell\""), std::string::npos) << o.out;
+  const ctrfe::RunResult r = ctrfe::read_results(h5.string());
+  ASSERT_EQ(r.sweeps.size(), 2u);
+  EXPECT_DOUBLE_EQ(r.sweeps[0].alpha_m_deg.back(), 6.0);
+  EXPECT_DOUBLE_EQ(r.sweeps[1].alpha_m_deg.back(), 0.0);
+  EXPECT_LT(std::abs(r.sweeps[1].alpha_L_deg.back()), 1e-3);
+  EXPECT_LT(ctrfe::max_hysteresis_deg(r), 1e-3);
+  std::map<std::string, std::vector<double>> series;
+  for (const auto& c : r.time_series) series[c.name] = c.values;
+  const std::size_t n = series["time"].size();
+  ASSERT_GE(n, 7u);  // the initial state and at least the 6 nominal steps
+  for (const char* name : {"dt", "alpha_m_deg", "alpha_L_deg", "kinetic_energy", "strain_energy",
+                           "contact_energy", "damping_work", "input_work", "motor_torque",
+                           "contact_points", "max_contact_force", "newton_iterations", "cuts"})
+    ASSERT_EQ(series[name].size(), n) << name;
+  std::size_t top = 0;  // the CW sweep's end
+  for (std::size_t i = 0; i < n; ++i)
+    if (series["alpha_m_deg"][i] > series["alpha_m_deg"][top]) top = i;
+  const double w = series["input_work"][top];
+  const double stored = series["strain_energy"][top] - series["strain_energy"][0] +
+                        series["contact_energy"][top] - series["contact_energy"][0] +
+                        series["kinetic_energy"][top] + series["damping_work"][top];
+  EXPECT_GT(w, 0.0);
+  EXPECT_NEAR(stored, w, 1e-2 * w);
+  EXPECT_EQ(series["damping_work"].back(), 0.0);
 }
 
 // The shell fidelity on a coarse copy of scenes/tube_turn.toml (8 around, 5 mm elements), its base

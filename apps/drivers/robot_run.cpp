@@ -1,0 +1,182 @@
+// SPDX-License-Identifier: MIT
+#include "apps/drivers/robot_run.hpp"
+
+#include <Eigen/Geometry>
+#include <chrono>
+#include <cmath>
+#include <numbers>
+
+#include "apps/drivers/actuation_schedule.hpp"
+#include "apps/drivers/robot_actuation.hpp"
+#include "apps/drivers/robot_assembly.hpp"
+#include "apps/drivers/robot_turn.hpp"
+#include "apps/drivers/section_frame.hpp"
+#include "core/exec/execution_space.hpp"
+
+namespace ctrfe::drivers {
+
+namespace {
+
+constexpr double kDeg = std::numbers::pi / 180.0;
+
+/// Thrown from the step callback to leave the integrator.
+struct Cancel {};
+
+SeriesColumn& column(RunResult& r, const std::string& name, const std::string& unit) {
+  for (SeriesColumn& c : r.time_series)
+    if (c.name == name) return c;
+  r.time_series.push_back({name, unit, {}});
+  return r.time_series.back();
+}
+
+/// The centroids of a tube's rings, base to tip (build_tube_mesh numbers nodes ring by ring).
+std::vector<std::array<double, 3>> ring_centres(const kernels::ShellSystem& shell,
+                                                const mesh::ShellMesh& m) {
+  const std::size_t per = m.node_sets.at("distal").size();
+  std::vector<std::array<double, 3>> points;
+  for (std::size_t k = 0; k + per <= m.nodes(); k += per) {
+    Eigen::Vector3d c = Eigen::Vector3d::Zero();
+    for (std::size_t j = 0; j < per; ++j) c += shell.position(k + j);
+    c /= double(per);
+    points.push_back({c.x(), c.y(), c.z()});
+  }
+  return points;
+}
+
+}  // namespace
+
+RunResult run_robot(const Scene& scene, const RobotRunControl& control) {
+  const auto wall_start = std::chrono::steady_clock::now();
+  const auto elapsed = [&wall_start] {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+  };
+  if (scene.tubes.size() != 2)
+    throw std::invalid_argument("run_robot: a scene of two tubes, not " +
+                                std::to_string(scene.tubes.size()));
+  if (scene.actuation.tube_index != 1)
+    throw std::invalid_argument(
+        "run_robot: actuation.tube must be the inner tube (\"" + scene.tubes[1].name +
+        "\"): the shell fidelity turns the inner base behind the plate, the outer base fixed");
+  const auto say = [&](const std::string& s) {
+    if (control.phase) control.phase(s);
+  };
+
+  RobotAssemblyOptions assembly;
+  assembly.contact.eps_N = scene.contact.barrier;
+  say("straighten: both tubes meshed stress-free, straightened onto the axis, bases clamped");
+  AssembledRobot robot = straighten_robot(scene, assembly);
+  say("release: the curvatures grown from 0 to the tubes' own with contact on (" +
+      std::to_string(assembly.release.load_steps) + " load steps)");
+  try {
+    release_robot(robot, assembly);
+  } catch (const std::runtime_error& e) {
+    throw ShellRunError(std::string("the assembly failed: ") + e.what());
+  }
+
+  RobotActuationOptions o;
+  o.legs = actuation_schedule(scene.actuation, scene.shell.rate_deg_per_s);
+  o.dt = scene.actuation.step_deg / scene.shell.rate_deg_per_s;
+  o.dissipation.damping_normal = scene.contact.damping_normal;
+  o.dissipation.damping_tangential = scene.contact.damping_tangential;
+  o.dissipation.friction = scene.contact.friction;
+  o.dissipation.friction_velocity = scene.contact.friction_velocity;
+  o.newton.max_iterations = std::max(o.newton.max_iterations, scene.shell.max_newton_iterations);
+  o.stepping.max_cuts = std::max(o.stepping.max_cuts, scene.shell.max_cuts);
+  o.scheme = scene.shell.scheme;
+  o.mass = scene.shell.mass;
+
+  RunResult result;
+  result.fidelity = "shell";
+  result.version = CTRFE_VERSION;
+  result.threads = exec::concurrency();
+  result.scene_name = scene.name;
+  result.scene_text = scene.resolved_text;
+  const double end_time = o.legs.back().t1;
+  const long nominal_steps = long(std::llround(end_time / o.dt));
+  double last_backbone = -1e300;
+  const std::vector<int>& distal = robot.inner_mesh.node_sets.at("distal");
+  const int marker = robot.inner_mesh.node_sets.at("marker")[0];
+  o.on_step = [&](const ActuationStep& s) {
+    if (result.sweeps.empty() || result.sweeps.back().direction != s.direction) {
+      SweepResult next;
+      next.direction = s.direction;
+      if (!result.sweeps.empty()) {
+        // The reversal's state opens the next sweep too, as the kinematic sweeps share ends.
+        const SweepResult& prev = result.sweeps.back();
+        next.alpha_m_deg.push_back(prev.alpha_m_deg.back());
+        next.alpha_L_deg.push_back(prev.alpha_L_deg.back());
+        next.tip_position.push_back(prev.tip_position.back());
+        next.tip_quaternion.push_back(prev.tip_quaternion.back());
+        next.tube_tip_angle_deg.push_back(prev.tube_tip_angle_deg.back());
+      }
+      result.sweeps.push_back(std::move(next));
+    }
+    SweepResult& sw = result.sweeps.back();
+    const Eigen::Matrix3d f = section_frame(*robot.inner, distal, marker, false);
+    const Eigen::Quaterniond q(f);
+    const std::vector<std::array<double, 3>> centres = ring_centres(*robot.inner, robot.inner_mesh);
+    const std::vector<TwistStation> twist = twist_profile(robot);
+    sw.alpha_m_deg.push_back(s.alpha_m_deg);
+    sw.alpha_L_deg.push_back(s.alpha_L_deg);
+    sw.tip_position.push_back(centres.back());
+    sw.tip_quaternion.push_back({q.w(), q.x(), q.y(), q.z()});
+    // Each tube's twist at its tip from its base ring, the inner's with the motor's turn.
+    sw.tube_tip_angle_deg.push_back(
+        {twist.back().outer_twist / kDeg, s.alpha_m_deg + twist.back().inner_twist / kDeg});
+    sw.newton_iterations += s.newton;
+    sw.continuation_steps += s.step > 0 ? 1 : 0;
+    column(result, "time", "s").values.push_back(s.time);
+    column(result, "dt", "s").values.push_back(s.dt);
+    column(result, "alpha_m_deg", "deg").values.push_back(s.alpha_m_deg);
+    column(result, "alpha_L_deg", "deg").values.push_back(s.alpha_L_deg);
+    column(result, "kinetic_energy", "mJ").values.push_back(s.kinetic_energy);
+    column(result, "strain_energy", "mJ").values.push_back(s.strain_energy);
+    column(result, "contact_energy", "mJ").values.push_back(s.contact_energy);
+    column(result, "damping_work", "mJ").values.push_back(s.damping_work);
+    column(result, "input_work", "mJ").values.push_back(s.input_work);
+    column(result, "motor_torque", "N mm").values.push_back(s.motor_torque);
+    column(result, "contact_points", "1").values.push_back(s.contacts);
+    column(result, "max_contact_force", "N").values.push_back(s.max_lambda);
+    column(result, "total_contact_force", "N").values.push_back(s.total_lambda);
+    column(result, "newton_iterations", "1").values.push_back(s.newton);
+    column(result, "cuts", "1").values.push_back(s.cuts);
+    if (std::abs(s.alpha_m_deg - last_backbone) >= scene.shell.backbone_every_deg - 1e-9 ||
+        s.time >= end_time - 1e-12) {
+      last_backbone = s.alpha_m_deg;
+      result.backbones.push_back({s.alpha_m_deg, s.direction, centres});
+    }
+    if (control.progress) {
+      ShellProgress p;
+      p.step = s.step;
+      p.nominal_steps = nominal_steps;
+      p.time = s.time;
+      p.end_time = end_time;
+      p.alpha_m_deg = s.alpha_m_deg;
+      p.alpha_L_deg = s.alpha_L_deg;
+      p.newton_iterations = s.newton;
+      p.cuts = s.cuts;
+      p.elapsed_s = elapsed();
+      control.progress(p);
+    }
+    if (control.cancelled && s.time < end_time - 1e-12 && control.cancelled()) throw Cancel{};
+  };
+  say("actuate: the inner base turned " + std::to_string(o.legs.size()) + " leg(s) at " +
+      std::to_string(scene.shell.rate_deg_per_s) + " deg/s, " + std::to_string(nominal_steps) +
+      " nominal steps of " + std::to_string(o.dt) + " s (the Bathe method unless shell.scheme)");
+  ActuationReport rep;
+  try {
+    rep = actuate_robot(robot, o);
+  } catch (const Cancel&) {
+    throw RobotRunCancelled("the robot run was stopped at t = " +
+                            std::to_string(result.time_series.front().values.back()) + " s");
+  }
+  if (!rep.completed) throw ShellRunError(rep.message);
+  for (const TipSnap& sn : rep.snaps)
+    for (SweepResult& sw : result.sweeps)
+      if (sw.direction == sn.direction)
+        sw.snaps.push_back({sn.alpha_m_deg, sn.alpha_L_before_deg, sn.alpha_L_after_deg});
+  result.wall_s = elapsed();
+  return result;
+}
+
+}  // namespace ctrfe::drivers

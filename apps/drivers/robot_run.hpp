@@ -1,0 +1,41 @@
+// SPDX-License-Identifier: MIT
+#pragma once
+/// @file robot_run.hpp
+/// The shell fidelity of a two-tube scene (a robot): assembly by alignment-relaxation
+/// (robot_assembly.hpp), then the actuation in time through the scene's sweep
+/// (robot_actuation.hpp), as a RunResult: per sweep the sampled states (every accepted time
+/// step), the snaps, the tip poses; the time series of energies, the motor's torque and work,
+/// contact forces and iteration counts; the inner tube's centreline every
+/// shell.backbone_every_deg.
+
+#include <functional>
+#include <stdexcept>
+#include <string>
+
+#include "apps/drivers/shell_run.hpp"
+#include "core/model/run_result.hpp"
+#include "core/model/scene.hpp"
+
+namespace ctrfe::drivers {
+
+struct RobotRunControl {
+  /// Called at the start of each phase ("straighten", "release", "actuate") with a line that
+  /// says what it does.
+  std::function<void(const std::string&)> phase;
+  /// After every accepted time step of the actuation (Krylov iterations: 0, a direct solve).
+  std::function<void(const ShellProgress&)> progress;
+  /// Polled after every accepted step: true ends the run with RobotRunCancelled.
+  std::function<bool()> cancelled;
+};
+
+/// The run ended before its end because control.cancelled said so; nothing of it is kept.
+struct RobotRunCancelled : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+/// Runs `scene` (two tubes, fidelity shell; the actuated tube the inner one, its base behind the
+/// plate). Throws std::invalid_argument for a scene it cannot run (named), ShellRunError when the
+/// assembly or a time step fails for good (with the diagnosis).
+RunResult run_robot(const Scene& scene, const RobotRunControl& control = {});
+
+}  // namespace ctrfe::drivers
