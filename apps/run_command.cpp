@@ -122,6 +122,7 @@ bool is_robot(const Scene& scene) {
 /// Every file a run writes, checked before it starts and claimed for its whole length.
 struct RunOutputs {
   std::string results, xdmf, png, checkpoint;  ///< png, checkpoint: "" when not written
+  std::string surfaces;                        ///< the surfaces' XDMF (robots), or ""
   std::vector<std::unique_ptr<OutputLock>> locks;
 };
 
@@ -137,10 +138,14 @@ RunOutputs plan_outputs(const RunOptions& o, const Scene& scene) {
                        : scene.output.plot;
   if (scene.fidelity == Fidelity::shell && !is_robot(scene))
     out.checkpoint = checkpoint_path(out.results);
+  if (is_robot(scene))
+    out.surfaces = std::filesystem::path(out.results).replace_extension(".surfaces.xdmf").string();
 
   check_output_path(out.results, key, origin);
   check_output_path(out.xdmf, key + " (its XDMF file)", origin);
   if (!out.checkpoint.empty()) check_output_path(out.checkpoint, key + " (its checkpoint)", origin);
+  if (!out.surfaces.empty())
+    check_output_path(out.surfaces, key + " (its surfaces' XDMF file)", origin);
   if (!out.png.empty())
     check_output_path(out.png, own_path ? "--out (its plot)" : "output.plot", origin);
   // No output may be the scene file or another output (a results file written over its plot).
@@ -148,7 +153,7 @@ RunOutputs plan_outputs(const RunOptions& o, const Scene& scene) {
     std::error_code ec;
     return std::filesystem::weakly_canonical(a, ec) == std::filesystem::weakly_canonical(b, ec);
   };
-  const std::vector<std::string> all{out.results, out.xdmf, out.png, out.checkpoint};
+  const std::vector<std::string> all{out.results, out.xdmf, out.png, out.checkpoint, out.surfaces};
   for (std::size_t i = 0; i < all.size(); ++i) {
     if (all[i].empty()) continue;
     if (same(all[i], o.scene_path))
@@ -353,11 +358,14 @@ int run_command(const RunOptions& o) {
     std::filesystem::remove(out.checkpoint, ignored);
   }
   write_backbones_xdmf(out.xdmf, out.results, result);
+  if (!out.surfaces.empty()) write_surfaces_xdmf(out.surfaces, out.results, result);
   print_sweeps(result);
   if (!result.time_series.empty() && !std::isnan(max_lag_deg(result)))
     std::printf("time series: %zu states, largest lag of the distal section %.3e deg\n",
                 result.time_series.front().values.size(), max_lag_deg(result));
   std::printf("results: %s\nParaView backbones: %s\n", out.results.c_str(), out.xdmf.c_str());
+  if (!out.surfaces.empty())
+    std::printf("ParaView surfaces: %s (Warp By Vector: displacement)\n", out.surfaces.c_str());
   if (!out.png.empty()) {
     render_plot(out.results, out.png);
     std::printf("plot: %s\n", out.png.c_str());

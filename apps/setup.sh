@@ -19,7 +19,7 @@ packages=(
   build-essential cmake pkg-config
   libeigen3-dev libhdf5-dev hdf5-tools libfcl-dev libcli11-dev libtomlplusplus-dev
   libgtest-dev libgmock-dev libbenchmark-dev libsuitesparse-dev
-  python3-matplotlib python3-h5py python3-numpy
+  python3-matplotlib python3-h5py python3-numpy python3-meshio
 )
 # The Kokkos backend: Debian's Kokkos 3.4 (Serial).
 if [[ "${CTRFE_BACKEND:-native}" == kokkos ]]; then packages+=(libtrilinos-kokkos-dev); fi

@@ -415,6 +415,37 @@ void write_time_series(hid_t file, const RunResult& result) {
   }
 }
 
+/// /surfaces (only where the run has them): the points, the cells (cells x nodes_per_cell, as
+/// int64, the cell type an attribute), and one group per snapshot with its displacement.
+void write_surfaces(hid_t file, const RunResult& result) {
+  const SurfaceSeries& sf = result.surfaces;
+  if (sf.points.empty()) return;
+  if (sf.nodes_per_cell <= 0 || sf.cells.size() % std::size_t(sf.nodes_per_cell) != 0)
+    throw ObjectError("/surfaces/cells: " + std::to_string(sf.cells.size()) +
+                      " indices are not whole cells of " + std::to_string(sf.nodes_per_cell));
+  Handle group = create_ordered_group(file, "surfaces");
+  write_table(group.get(), "points", sf.points);
+  const std::vector<std::int64_t> cells(sf.cells.begin(), sf.cells.end());
+  const std::vector<hsize_t> dims{cells.size() / std::size_t(sf.nodes_per_cell),
+                                  std::size_t(sf.nodes_per_cell)};
+  write_dataset(group.get(), "cells", H5T_STD_I64LE, H5T_NATIVE_INT64, dims, cells.data());
+  write_string_attribute(group.get(), "cell_type", sf.cell_type);
+  write_int32_attribute(group.get(), "outer_points", sf.outer_points);
+  Handle snapshots = create_ordered_group(group.get(), "snapshots");
+  for (std::size_t k = 0; k < sf.snapshots.size(); ++k) {
+    const SurfaceSeries::Snapshot& snap = sf.snapshots[k];
+    if (snap.displacement.size() != sf.points.size())
+      throw ObjectError("/surfaces/snapshots/" + std::to_string(k) + ": " +
+                        std::to_string(snap.displacement.size()) + " displacements for " +
+                        std::to_string(sf.points.size()) + " points");
+    Handle entry = create_group(snapshots.get(), std::to_string(k));
+    write_table(entry.get(), "displacement", snap.displacement);
+    write_double_attribute(entry.get(), "time", snap.time);
+    write_double_attribute(entry.get(), "alpha_m_deg", snap.alpha_m_deg);
+    write_string_attribute(entry.get(), "direction", snap.direction);
+  }
+}
+
 /// The file's bytes, built in memory (HDF5's core driver without a backing store) so that the
 /// one safe writer (io/safe_output.hpp) puts them on disk. Each image gets its own name: the
 /// library refuses to create a name it has open.
@@ -440,6 +471,7 @@ std::string file_image(const RunResult& result, const ResumeData* resume = nullp
   write_backbones(file.get(), result);
   write_profile(file.get(), result);
   write_time_series(file.get(), result);
+  write_surfaces(file.get(), result);
   check(H5Fflush(file.get(), H5F_SCOPE_GLOBAL), "H5Fflush", target);
   const ssize_t size = H5Fget_file_image(file.get(), nullptr, 0);
   if (size < 0) fail("H5Fget_file_image", target);
@@ -716,6 +748,32 @@ std::vector<SeriesColumn> read_time_series(hid_t file) {
   return columns;
 }
 
+/// /surfaces where the file has it (robot shell runs); empty otherwise.
+SurfaceSeries read_surfaces(hid_t file) {
+  SurfaceSeries sf;
+  if (H5Lexists(file, "surfaces", H5P_DEFAULT) <= 0) return sf;
+  Handle group = open_group(file, "surfaces");
+  sf.points = read_table<3>(group.get(), "points");
+  std::vector<hsize_t> dims;
+  const std::vector<std::int64_t> cells =
+      read_numbers<std::int64_t>(group.get(), "cells", H5T_NATIVE_INT64, 2, dims);
+  sf.nodes_per_cell = int(dims[1]);
+  sf.cells.assign(cells.begin(), cells.end());
+  sf.cell_type = read_string_attribute(group.get(), "cell_type");
+  sf.outer_points = int(read_int64_attribute(group.get(), "outer_points"));
+  Handle snapshots = open_group(group.get(), "snapshots");
+  for (const std::string& name : link_names(snapshots.get())) {
+    Handle entry = open_group(snapshots.get(), name);
+    SurfaceSeries::Snapshot snap;
+    snap.displacement = read_table<3>(entry.get(), "displacement");
+    snap.time = read_double_attribute(entry.get(), "time");
+    snap.alpha_m_deg = read_double_attribute(entry.get(), "alpha_m_deg");
+    snap.direction = read_string_attribute(entry.get(), "direction");
+    sf.snapshots.push_back(std::move(snap));
+  }
+  return sf;
+}
+
 RunResult read_file(const std::string& path) {
   require_regular_file(path);  // H5Fopen would block on a FIFO
   Handle file = own(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose, "H5Fopen",
@@ -728,6 +786,7 @@ RunResult read_file(const std::string& path) {
   result.backbones = read_backbones(file.get());
   result.profile = read_profile(file.get());
   result.time_series = read_time_series(file.get());
+  result.surfaces = read_surfaces(file.get());
   return result;
 }
 

@@ -18,4 +18,15 @@ namespace ctrfe {
 void write_backbones_xdmf(const std::string& xdmf_path, const std::string& h5_path,
                           const RunResult& result);
 
+/// Writes `xdmf_path` (atomically, XDMF 3) describing the surface snapshots of `result`
+/// (RunResult::surfaces, a robot's shell run) as stored in `h5_path`: the mesh of both tubes'
+/// mid-surfaces once (a Uniform grid "tubes": /surfaces/points, /surfaces/cells as
+/// Triangle_6 or Quadrilateral), then a temporal collection, one grid per snapshot at its time
+/// [s] that includes the mesh and carries the node attribute "displacement". ParaView (Xdmf3
+/// Reader) plays it as an animation with Warp By Vector; meshio's TimeSeriesReader reads it.
+/// Throws std::invalid_argument when the result has no surfaces, std::runtime_error naming the
+/// path when the file cannot be written.
+void write_surfaces_xdmf(const std::string& xdmf_path, const std::string& h5_path,
+                         const RunResult& result);
+
 }  // namespace ctrfe

@@ -43,6 +43,36 @@ std::vector<std::array<double, 3>> ring_centres(const kernels::ShellSystem& shel
   return points;
 }
 
+/// Both tubes' current node positions, the outer tube's first.
+std::vector<std::array<double, 3>> positions(const AssembledRobot& r) {
+  std::vector<std::array<double, 3>> p;
+  for (const kernels::ShellSystem* shell : {r.outer.get(), r.inner.get()})
+    for (std::size_t n = 0; n < shell->nodes(); ++n) {
+      const Eigen::Vector3d x = shell->position(n);
+      p.push_back({x.x(), x.y(), x.z()});
+    }
+  return p;
+}
+
+/// The surfaces' mesh at the assembled state: both tubes' cells, the inner's renumbered after
+/// the outer's nodes.
+SurfaceSeries surface_mesh(const AssembledRobot& r) {
+  SurfaceSeries sf;
+  sf.points = positions(r);
+  sf.outer_points = int(r.outer->nodes());
+  const bool quad = r.outer_mesh.type == mesh::ElementType::quad4;
+  sf.cell_type = quad ? "quad" : "triangle6";
+  sf.nodes_per_cell = quad ? 4 : 6;
+  int offset = 0;
+  for (const mesh::ShellMesh* m : {&r.outer_mesh, &r.inner_mesh}) {
+    for (std::size_t e = 0; e < m->connectivity.extent(0); ++e)
+      for (std::size_t a = 0; a < m->connectivity.extent(1); ++a)
+        sf.cells.push_back(offset + m->connectivity(e, a));
+    offset += int(m->nodes());
+  }
+  return sf;
+}
+
 }  // namespace
 
 RunResult run_robot(const Scene& scene, const RobotRunControl& control) {
@@ -96,6 +126,7 @@ RunResult run_robot(const Scene& scene, const RobotRunControl& control) {
   double last_backbone = -1e300;
   const std::vector<int>& distal = robot.inner_mesh.node_sets.at("distal");
   const int marker = robot.inner_mesh.node_sets.at("marker")[0];
+  result.surfaces = surface_mesh(robot);
   o.on_step = [&](const ActuationStep& s) {
     if (result.sweeps.empty() || result.sweeps.back().direction != s.direction) {
       SweepResult next;
@@ -144,6 +175,10 @@ RunResult run_robot(const Scene& scene, const RobotRunControl& control) {
         s.time >= end_time - 1e-12) {
       last_backbone = s.alpha_m_deg;
       result.backbones.push_back({s.alpha_m_deg, s.direction, centres});
+      SurfaceSeries::Snapshot snap{s.time, s.alpha_m_deg, s.direction, positions(robot)};
+      for (std::size_t i = 0; i < snap.displacement.size(); ++i)
+        for (std::size_t c = 0; c < 3; ++c) snap.displacement[i][c] -= result.surfaces.points[i][c];
+      result.surfaces.snapshots.push_back(std::move(snap));
     }
     if (control.progress) {
       ShellProgress p;

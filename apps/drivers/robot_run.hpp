@@ -5,8 +5,8 @@
 /// (robot_assembly.hpp), then the actuation in time through the scene's sweep
 /// (robot_actuation.hpp), as a RunResult: per sweep the sampled states (every accepted time
 /// step), the snaps, the tip poses; the time series of energies, the motor's torque and work,
-/// contact forces and iteration counts; the inner tube's centreline every
-/// shell.backbone_every_deg.
+/// contact forces and iteration counts; the inner tube's centreline and both tubes' surfaces
+/// (displacements from the assembled state) every shell.backbone_every_deg.
 
 #include <functional>
 #include <stdexcept>

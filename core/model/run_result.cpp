@@ -126,6 +126,11 @@ std::optional<std::string> first_non_finite(const RunResult& r) {
   }
   for (const SeriesColumn& c : r.time_series)
     if (auto w = scan(c.values, "/time_series/" + c.name)) return w;
+  if (auto w = scan(r.surfaces.points, "/surfaces/points")) return w;
+  for (std::size_t k = 0; k < r.surfaces.snapshots.size(); ++k)
+    if (auto w = scan(r.surfaces.snapshots[k].displacement,
+                      "/surfaces/snapshots/" + std::to_string(k) + "/displacement"))
+      return w;
   return std::nullopt;
 }
 

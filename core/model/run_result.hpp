@@ -46,6 +46,25 @@ struct Backbone {
   std::vector<std::array<double, 3>> points;  ///< (point, xyz) [mm], s from 0 to the distal tip
 };
 
+/// The tubes' surfaces in time (a robot's shell run): one mesh of both tubes' mid-surfaces at
+/// their assembled state (the outer tube's nodes first), and the displacement of every node from
+/// it at each snapshot. /surfaces in the results file; an XDMF file beside it makes it a ParaView
+/// animation (io/xdmf_writer.hpp: Warp By Vector with "displacement").
+struct SurfaceSeries {
+  std::vector<std::array<double, 3>> points;  ///< (point, xyz) [mm]
+  std::string cell_type;                      ///< "triangle6" | "quad" (meshio's names)
+  int nodes_per_cell = 0;                     ///< 6 | 4
+  std::vector<int> cells;                     ///< (cell * nodes_per_cell + local) point index
+  int outer_points = 0;                       ///< the first outer_points are the outer tube's
+  struct Snapshot {
+    double time = 0.0;  ///< [s]
+    double alpha_m_deg = 0.0;
+    std::string direction;
+    std::vector<std::array<double, 3>> displacement;  ///< (point, xyz) [mm]
+  };
+  std::vector<Snapshot> snapshots;
+};
+
 /// One column of a dynamic run's time series (one value per accepted time step, step 0 the
 /// initial state): /time_series/<name> in the results file, its unit as an attribute.
 struct SeriesColumn {
@@ -67,6 +86,7 @@ struct RunResult {
   /// Dynamic runs (fidelity shell): time, step size, input, energies, iteration counts, ... per
   /// step, all columns of equal length. Empty for quasi-static runs.
   std::vector<SeriesColumn> time_series;
+  SurfaceSeries surfaces;  ///< empty (no points) but for a robot's shell run
 
   const SweepResult* sweep(const std::string& direction) const {
     for (const auto& s : sweeps)

@@ -144,6 +144,48 @@ TEST_F(Cli, RobotShellRunAssemblesTurnsAndWritesTheEnergyBalance) {
   EXPECT_GT(w, 0.0);
   EXPECT_NEAR(stored, w, 1e-2 * w);
   EXPECT_EQ(series["damping_work"].back(), 0.0);
+
+  // The surfaces' animation, read back by an independent reader (Debian's python3-meshio, which
+  // apps/setup.sh installs): the mesh of both tubes and one step per stored snapshot, every
+  // number as the results file holds it.
+  const fs::path xdmf = dir_ / "r.surfaces.xdmf";
+  ASSERT_TRUE(fs::exists(xdmf)) << o.out;
+  ASSERT_FALSE(r.surfaces.snapshots.empty());
+  const fs::path script = dir_ / "read.py";
+  std::ofstream(script) << "import sys, meshio\n"
+                           "with meshio.xdmf.TimeSeriesReader(sys.argv[1]) as rd:\n"
+                           "    p, c = rd.read_points_cells()\n"
+                           "    t, d, _ = rd.read_data(rd.num_steps - 1)\n"
+                           "    u = d['displacement']\n"
+                           "    print(len(p), c[0].type, len(c[0].data), rd.num_steps, repr(t),\n"
+                           "          repr(float(u[:, 0].sum())), repr(float(abs(u).max())))\n";
+  FILE* pipe =
+      popen(("/usr/bin/python3 " + script.string() + " " + xdmf.string() + " 2>&1").c_str(), "r");
+  ASSERT_NE(pipe, nullptr);
+  std::string got;
+  std::array<char, 4096> buf{};
+  while (fgets(buf.data(), static_cast<int>(buf.size()), pipe)) got += buf.data();
+  ASSERT_EQ(pclose(pipe), 0) << got;
+  std::istringstream in(got);
+  std::size_t points = 0, cells = 0, steps = 0;
+  std::string type;
+  double time = 0.0, sum_ux = 0.0, max_u = 0.0;
+  in >> points >> type >> cells >> steps >> time >> sum_ux >> max_u;
+  ASSERT_FALSE(in.fail()) << got;
+  EXPECT_EQ(points, r.surfaces.points.size());
+  EXPECT_EQ(type, "triangle6");
+  EXPECT_EQ(cells, r.surfaces.cells.size() / 6);
+  EXPECT_EQ(steps, r.surfaces.snapshots.size());
+  const ctrfe::SurfaceSeries::Snapshot& last = r.surfaces.snapshots.back();
+  EXPECT_DOUBLE_EQ(time, last.time);
+  double sum = 0.0, largest = 0.0;
+  for (const auto& u : last.displacement) {
+    sum += u[0];
+    for (double c : u) largest = std::max(largest, std::abs(c));
+  }
+  EXPECT_NEAR(sum_ux, sum, 1e-12 * (1.0 + std::abs(sum)) * double(points));
+  EXPECT_DOUBLE_EQ(max_u, largest);
+  EXPECT_GT(largest, 0.0);  // the turn moved the tubes
 }
 
 // The shell fidelity on a coarse copy of scenes/tube_turn.toml (8 around, 5 mm elements), its base
