@@ -74,6 +74,11 @@ def read_results(path):
                 # Dynamic runs only (absent from older files, empty for quasi-static runs).
                 "series": ({name: f["time_series"][name][()] for name in f["time_series"]}
                            if "time_series" in f else {}),
+                # A cheaper model's sweeps of the same scene (a robot's shell run: kinematic).
+                "reference": ({name: read_sweep(group) for name, group in f["reference"].items()}
+                              if "reference" in f else {}),
+                "reference_fidelity": (as_text(f["reference"].attrs["fidelity"])
+                                       if "reference" in f else ""),
             }
     except (OSError, KeyError, ValueError, TypeError) as error:
         raise ResultsError(str(error)) from error
@@ -119,6 +124,10 @@ def draw_twist_panel(ax, data):
     reference = [0.0, FULL_TURN_DEG] if full_turn or all_m.size == 0 else [all_m.min(), all_m.max()]
     ax.plot(reference, reference, color="grey", linewidth=0.7, label="α(L) = α_m")
 
+    for index, (direction, sweep) in enumerate(data["reference"].items()):
+        label, colour = sweep_style(direction, index)
+        ax.plot(sweep["alpha_m"], sweep["alpha_L"], color=colour, linewidth=0.9, linestyle=":",
+                label=f"{label} ({data['reference_fidelity']})")
     for index, (direction, sweep) in enumerate(data["sweeps"].items()):
         label, colour = sweep_style(direction, index)
         ax.plot(sweep["alpha_m"], sweep["alpha_L"], color=colour, linewidth=1.6, label=label)
@@ -128,8 +137,10 @@ def draw_twist_panel(ax, data):
         ax.set_xlim(0.0, FULL_TURN_DEG)
         if all_L.size == 0 or (all_L.min() >= 0.0 and all_L.max() <= FULL_TURN_DEG):
             ax.set_ylim(0.0, FULL_TURN_DEG)
-    ax.xaxis.set_major_locator(MultipleLocator(TICK_DEG))
-    ax.yaxis.set_major_locator(MultipleLocator(TICK_DEG))
+    if all_m.size and all_m.max() - all_m.min() >= 2 * TICK_DEG:
+        # The paper's 60 deg grid; a short sweep keeps matplotlib's own ticks.
+        ax.xaxis.set_major_locator(MultipleLocator(TICK_DEG))
+        ax.yaxis.set_major_locator(MultipleLocator(TICK_DEG))
     ax.set_xlabel("motor input α_m [deg]")
     ax.set_ylabel("distal relative twist α(L) [deg]")
     ax.grid(True, linewidth=0.3)

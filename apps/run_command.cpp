@@ -261,7 +261,16 @@ RunResult run_robot_fidelity(const Scene& scene) {
   control.progress = ShellProgressPrinter{};
   control.cancelled = [] { return interrupt_signal() != 0; };
   try {
-    return drivers::run_robot(scene, control);
+    RunResult result = drivers::run_robot(scene, control);
+    // The kinematic curve of the same scene, to draw the loop over (milliseconds).
+    Scene kinematic = scene;
+    kinematic.fidelity = Fidelity::kinematic;
+    const RunResult k = drivers::run_kinematic(kinematic, [] { return interrupt_signal() != 0; });
+    if (!first_non_finite(k)) {
+      result.reference_fidelity = "kinematic";
+      result.reference_sweeps = k.sweeps;
+    }
+    return result;
   } catch (const drivers::RobotRunCancelled& e) {
     throw_if_interrupted((std::string(e.what()) + "; nothing written").c_str());
     throw ModelFailure(std::string(e.what()) + "; nothing written");

@@ -472,6 +472,11 @@ std::string file_image(const RunResult& result, const ResumeData* resume = nullp
   write_profile(file.get(), result);
   write_time_series(file.get(), result);
   write_surfaces(file.get(), result);
+  if (!result.reference_fidelity.empty()) {
+    Handle group = create_ordered_group(file.get(), "reference");
+    write_string_attribute(group.get(), "fidelity", result.reference_fidelity);
+    for (const SweepResult& sweep : result.reference_sweeps) write_sweep(group.get(), sweep);
+  }
   check(H5Fflush(file.get(), H5F_SCOPE_GLOBAL), "H5Fflush", target);
   const ssize_t size = H5Fget_file_image(file.get(), nullptr, 0);
   if (size < 0) fail("H5Fget_file_image", target);
@@ -787,6 +792,12 @@ RunResult read_file(const std::string& path) {
   result.profile = read_profile(file.get());
   result.time_series = read_time_series(file.get());
   result.surfaces = read_surfaces(file.get());
+  if (H5Lexists(file.get(), "reference", H5P_DEFAULT) > 0) {
+    Handle group = open_group(file.get(), "reference");
+    result.reference_fidelity = read_string_attribute(group.get(), "fidelity");
+    for (const std::string& direction : link_names(group.get()))
+      result.reference_sweeps.push_back(read_sweep(group.get(), direction));
+  }
   return result;
 }
 

@@ -87,6 +87,10 @@ struct RunResult {
   /// step, all columns of equal length. Empty for quasi-static runs.
   std::vector<SeriesColumn> time_series;
   SurfaceSeries surfaces;  ///< empty (no points) but for a robot's shell run
+  /// A cheaper model's sweeps of the same scene, drawn under this run's (a robot's shell run
+  /// carries its kinematic curve): /reference in the results file, its fidelity an attribute.
+  std::string reference_fidelity;  ///< "" when there is no reference
+  std::vector<SweepResult> reference_sweeps;
 
   const SweepResult* sweep(const std::string& direction) const {
     for (const auto& s : sweeps)

@@ -115,13 +115,18 @@ TEST_F(Cli, RobotShellRunAssemblesTurnsAndWritesTheEnergyBalance) {
   const Outcome o =
       run_ctrfe("run " + scene("robot_c") + " --fidelity shell --out " + h5.string() +
                 " --set tubes[0].segments[0].length=40.0 --set tubes[1].segments[1].length=40.0"
-                " --set actuation.to_deg=6.0 --set actuation.step_deg=2.0 --no-plot --json");
+                " --set actuation.to_deg=6.0 --set actuation.step_deg=2.0 --json");
   ASSERT_EQ(o.status, 0) << o.out;
+  EXPECT_TRUE(fs::exists(dir_ / "r.png")) << o.out;  // the loop over the kinematic curve
   EXPECT_NE(o.out.find("[shell] release"), std::string::npos) << o.out;
   EXPECT_NE(o.out.find("[shell] step"), std::string::npos) << o.out;
   EXPECT_NE(last_line(o.out).find("\"fidelity\":\"shell\""), std::string::npos) << o.out;
   const ctrfe::RunResult r = ctrfe::read_results(h5.string());
   ASSERT_EQ(r.sweeps.size(), 2u);
+  // The kinematic model of the same scene rides along, to be drawn under the loop.
+  EXPECT_EQ(r.reference_fidelity, "kinematic");
+  ASSERT_EQ(r.reference_sweeps.size(), 2u);
+  EXPECT_DOUBLE_EQ(r.reference_sweeps[0].alpha_m_deg.back(), 6.0);
   EXPECT_DOUBLE_EQ(r.sweeps[0].alpha_m_deg.back(), 6.0);
   EXPECT_DOUBLE_EQ(r.sweeps[1].alpha_m_deg.back(), 0.0);
   EXPECT_LT(std::abs(r.sweeps[1].alpha_L_deg.back()), 1e-3);
