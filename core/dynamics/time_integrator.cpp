@@ -248,7 +248,12 @@ bool TimeIntegrator::linear_solve(const EffectiveCoefficients& c, const Vector& 
                                   const Vector& x, std::string& why) {
   exec::profiling::ScopedRegion region("linear_solve");
   if (options_.linear_solver == LinearSolver::direct) {
-    const SparseMatrix k = assemble_effective(system_, c, free_, m_assembled_, c_assembled_);
+    SparseMatrix k;
+    {
+      exec::profiling::ScopedRegion assembly("assemble");
+      k = assemble_effective(system_, c, free_, m_assembled_, c_assembled_);
+    }
+    exec::profiling::ScopedRegion factor("factor_solve");
     return solvers::solve_cholmod_or_lu(k, rhs, x, why);
   }
   const EffectiveOperator op(system_, c, free_);
