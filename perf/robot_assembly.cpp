@@ -5,7 +5,7 @@
 /// fidelity with --set overrides (e.g. shell.mesh, tube lengths).
 ///
 ///   build/perf/robot_assembly SCENE [--set key=value]... [--threads N] [--load-steps K]
-///                             [--tolerance T] [--max-cuts C] [--geometric-stiffness] [--eps-n E] [--turn DEG
+///                             [--tolerance T] [--max-cuts C] [--geometric-stiffness] [--eps-n E] [--symmetric] [--turn DEG
 ///                             [--turn-step DEG] [--profile]]
 ///                             [--dynamic [--damping C] [--friction MU] [--max-tip-turn DEG]]
 ///
@@ -41,7 +41,8 @@ int main(int argc, char** argv) {
   if (argc < 2) {
     std::fprintf(stderr,
                  "usage: robot_assembly SCENE [--set key=value]... [--threads N] "
-                 "[--load-steps K] [--tolerance T] [--max-cuts C] [--geometric-stiffness] [--eps-n E] [--turn "
+                 "[--load-steps K] [--tolerance T] [--max-cuts C] [--geometric-stiffness] [--eps-n E] "
+                 "[--symmetric] [--turn "
                  "DEG [--turn-step DEG] [--profile]] [--dynamic [--damping C] [--friction MU] "
                  "[--max-tip-turn DEG]]\n");
     return 2;
@@ -71,6 +72,8 @@ int main(int argc, char** argv) {
       options.release.tolerance = std::atof(argv[++i]);
     } else if (a == "--eps-n" && i + 1 < argc) {
       options.contact.eps_N = std::atof(argv[++i]);
+    } else if (a == "--symmetric") {
+      options.contact.symmetric = true;
     } else if (a == "--dynamic") {
       dynamic = true;
     } else if (a == "--damping" && i + 1 < argc) {

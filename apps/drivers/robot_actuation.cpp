@@ -43,7 +43,8 @@ double base_torque(const AssembledRobot& r, const dynamics::Vector& f) {
   return torque;
 }
 
-/// Per leg, the run of consecutive steps steeper than `slope` whose alpha(L) moved most.
+}  // namespace
+
 std::vector<TipSnap> find_snaps(const std::vector<ActuationStep>& steps, double slope) {
   std::vector<TipSnap> snaps;
   TipSnap best, run;
@@ -79,8 +80,6 @@ std::vector<TipSnap> find_snaps(const std::vector<ActuationStep>& steps, double 
   if (steps.size() > 1) close_leg();
   return snaps;
 }
-
-}  // namespace
 
 ActuationReport actuate_robot(AssembledRobot& r, const RobotActuationOptions& o) {
   if (o.legs.empty()) throw std::invalid_argument("actuate_robot: legs is empty");

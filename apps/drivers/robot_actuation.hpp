@@ -93,6 +93,11 @@ struct ActuationReport {
   dynamics::DynamicReport totals;
 };
 
+/// The snaps of a run's steps, per leg (ActuationStep::direction): of the runs of consecutive
+/// steps with |d alpha(L)| > slope |d alpha_m|, the one whose alpha(L) moved most; none for a
+/// leg without such a step.
+std::vector<TipSnap> find_snaps(const std::vector<ActuationStep>& steps, double slope);
+
 /// Actuates the assembled robot from its current (assembled, at rest) state through the legs.
 /// @throws std::invalid_argument for an option out of its range (named)
 ActuationReport actuate_robot(AssembledRobot& robot, const RobotActuationOptions& options);
