@@ -7,7 +7,8 @@
 ///   build/perf/robot_assembly SCENE [--set key=value]... [--threads N] [--load-steps K]
 ///                             [--tolerance T] [--max-cuts C] [--geometric-stiffness] [--eps-n E] [--symmetric] [--turn DEG
 ///                             [--turn-step DEG] [--profile]]
-///                             [--dynamic [--damping C] [--friction MU] [--max-tip-turn DEG]]
+///                             [--dynamic [--damping C] [--friction MU] [--max-tip-turn DEG]
+///                             [--easy-iterations N]]
 ///
 /// --dynamic actuates the assembled robot in time (apps/drivers/robot_actuation.hpp) on the
 /// scene's [actuation] sweep (set its range with --set actuation.to_deg=...) at
@@ -44,7 +45,7 @@ int main(int argc, char** argv) {
                  "[--load-steps K] [--tolerance T] [--max-cuts C] [--geometric-stiffness] [--eps-n E] "
                  "[--symmetric] [--turn "
                  "DEG [--turn-step DEG] [--profile]] [--dynamic [--damping C] [--friction MU] "
-                 "[--max-tip-turn DEG]]\n");
+                 "[--max-tip-turn DEG] [--easy-iterations N]]\n");
     return 2;
   }
   std::vector<Override> overrides{{"scene.fidelity", "\"shell\""}};
@@ -72,6 +73,8 @@ int main(int argc, char** argv) {
       options.release.tolerance = std::atof(argv[++i]);
     } else if (a == "--eps-n" && i + 1 < argc) {
       options.contact.eps_N = std::atof(argv[++i]);
+    } else if (a == "--easy-iterations" && i + 1 < argc) {
+      actuation.stepping.easy_iterations = std::atoi(argv[++i]);
     } else if (a == "--symmetric") {
       options.contact.symmetric = true;
     } else if (a == "--dynamic") {
