@@ -158,6 +158,7 @@ int main(int argc, char** argv) {
             s.step, s.time, s.dt, s.direction.c_str(), s.alpha_m_deg, s.alpha_L_deg, s.newton,
             s.cuts, s.contacts, s.max_lambda, s.strain_energy + s.contact_energy, s.kinetic_energy,
             s.damping_work, s.input_work, s.seconds, eta);
+        if (s.cuts > 0) std::fprintf(stderr, "    last cut: %s\n", s.cut_reason.c_str());
       };
       const drivers::ActuationReport a = drivers::actuate_robot(r, actuation);
       if (!a.completed) std::fprintf(stderr, "%s\n", a.message.c_str());

@@ -140,6 +140,7 @@ ActuationReport actuate_robot(AssembledRobot& r, const RobotActuationOptions& o)
     s.alpha_L_deg = a0 + unwrapped / kDeg;
     s.newton = rec.newton_iterations;
     s.cuts = rec.cuts;
+    if (rec.cuts > 0) s.cut_reason = ti.totals().last_failure;
     const contact::ContactSummary c = r.pair->summary(0.0);
     s.contacts = c.found;
     s.max_lambda = c.max_lambda;

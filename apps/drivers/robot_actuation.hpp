@@ -40,6 +40,7 @@ struct ActuationStep {
   double alpha_L_deg = 0.0;   ///< the relative twist at the distal end, unwrapped, 0 at assembly
   int newton = 0;             ///< Newton iterations of the accepted attempt (all sub-steps)
   int cuts = 0;               ///< failed or rejected attempts before it
+  std::string cut_reason;     ///< why the last of them failed (empty without cuts)
   int contacts = 0;           ///< contact points found
   double max_lambda = 0.0;    ///< the largest contact force [N]
   double total_lambda = 0.0;  ///< their sum [N]

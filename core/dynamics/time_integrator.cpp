@@ -65,6 +65,9 @@ struct TimeIntegrator::Attempt {
   // The last sub-step's Newton iteration (the failed one's diagnosis: why, residual history).
   solvers::NewtonOutcome newton;
   int failed_substep = -1;
+  // The fraction of delta = guess - previous stage's du that the sub-step's first iterate holds
+  // (0 when the guess is that du): where the guess is rejected, Newton moves back towards it.
+  double guess_fraction = 0.0;
 };
 
 namespace {
@@ -373,6 +376,7 @@ class TimeIntegrator::SubStepProblem final : public solvers::NewtonProblem {
     blas::axpy<>(-step, w_.delta, w_.du);
     last_correction_ = step * masked_norm(w_.delta, in_.free_);
   }
+  double guess_fraction() const override { return w_.guess_fraction; }
 
  private:
   /// R(du) at the system's current iterate; false if the system rejects the configuration.
@@ -482,6 +486,7 @@ bool TimeIntegrator::solve_substep(int k, double h, Attempt& w) {
       blas::copy<>(prev.du, w.du);
       blas::axpy<>(admissible, w.delta, w.du);
     }
+    w.guess_fraction = masked_norm(w.delta, free_) > 0.0 ? admissible : 0.0;
   }
 
   SubStepProblem problem(*this, w, t_k, c, w_a, w_an, w_n, known_scale);

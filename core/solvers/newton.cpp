@@ -13,14 +13,22 @@ void newton_iterate(NewtonProblem& problem, const NewtonSettings& settings, Newt
   out.constraints.clear();
   out.smallest_step = 1.0;
   out.why.clear();
-  double applied = 0.0;  // the fraction of the last correction the iterate holds
+  // The fraction of the last correction the iterate holds (of the guess's, at the first).
+  double applied = problem.guess_fraction();
   for (int it = 0;; ++it) {
     out.iterations = it;
     NewtonMeasure m;
     bool admitted = problem.evaluate(m);
-    for (int b = 0; !admitted && it > 0 && b < settings.max_backtracks; ++b) {
+    const bool can_retreat = it > 0 || applied > 0.0;
+    for (int b = 0; !admitted && can_retreat && b < settings.max_backtracks; ++b) {
       applied *= 0.5;
       problem.retreat(applied);
+      admitted = problem.evaluate(m);
+    }
+    if (!admitted && it == 0 && applied > 0.0) {
+      // Last, the guess's origin itself: admitted when it was evaluated.
+      problem.retreat(applied);
+      applied = 0.0;
       admitted = problem.evaluate(m);
     }
     if (!admitted) {

@@ -10,7 +10,8 @@
 ///
 /// One iteration, from the iterate u_k:
 ///   1. evaluate R(u_k) (and K). Where the problem rejects u_k (a contact gap closed through), u
-///      moves back along the last correction, halving it, up to max_backtracks times;
+///      moves back along the last correction, halving it, up to max_backtracks times (at u_0:
+///      along the guess's correction, guess_fraction(), then onto its admitted origin);
 ///   2. record ||R|| / scale; stop on a non-finite residual or constraint measure, on the
 ///      problem's convergence test, or at max_iterations corrections;
 ///   3. solve K delta = -R;
@@ -59,6 +60,12 @@ class NewtonProblem {
   /// Moves the iterate back by `step` delta (after a rejected configuration). Problems whose
   /// evaluate() never rejects need not override it.
   virtual void retreat(double /*step*/) {}
+  /// The fraction of the last correction delta that the first iterate holds: a problem whose
+  /// first iterate is a guess made as a correction from a state it evaluated and admitted (a
+  /// time step's extrapolated predictor) returns it, so that a rejected guess moves back towards
+  /// that state as a rejected correction does, and last onto it. 0: no such state (a rejected
+  /// first iterate ends the iteration).
+  virtual double guess_fraction() const { return 0.0; }
 };
 
 struct NewtonSettings {

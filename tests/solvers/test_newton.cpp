@@ -57,6 +57,15 @@ class ScalarProblem : public NewtonProblem {
     x_ -= step * delta_;
   }
 
+  /// The first iterate as a guess: fraction * delta from an admitted origin (a time step's
+  /// predictor from the previous stage).
+  void guess(double origin, double delta, double fraction) {
+    x_ = origin + fraction * delta;
+    delta_ = delta;
+    guess_fraction_ = fraction;
+  }
+  double guess_fraction() const override { return guess_fraction_; }
+
   double x() const { return x_; }
   std::function<bool(double)> domain = [](double) { return true; };
   double admissible = 1.0;
@@ -66,7 +75,7 @@ class ScalarProblem : public NewtonProblem {
 
  private:
   std::function<double(double)> f_, df_;
-  double x_, r_ = 0.0, delta_ = 0.0, trial_ = 0.0;
+  double x_, r_ = 0.0, delta_ = 0.0, trial_ = 0.0, guess_fraction_ = 0.0;
   double tolerance_;
 };
 
@@ -105,6 +114,40 @@ TEST(Newton, MovesBackAlongACorrectionWhoseConfigurationIsRejected) {
   ASSERT_EQ(p.retreated.size(), 1u);
   EXPECT_EQ(p.retreated[0], 0.5);
   EXPECT_NEAR(p.evaluated[2], 3.0 - 0.5 * 3.0 * std::log(3.0), 1e-15);
+}
+
+TEST(Newton, ARejectedGuessMovesBackTowardsItsAdmittedOriginAndLastOntoIt) {
+  // ln x = 0 with the first iterate a guess 3 - 3.5 = -0.5 (outside the domain) made from the
+  // admitted x = 3: halving the guess's correction gives 1.25, admitted, and Newton converges.
+  ScalarProblem p([](double x) { return std::log(x); }, [](double x) { return 1.0 / x; }, 0.0,
+                  1e-13);
+  p.domain = [](double x) { return x > 0.0; };
+  p.guess(3.0, -3.5, 1.0);
+  NewtonOutcome out;
+  newton_iterate(p, NewtonSettings{.max_iterations = 25, .max_backtracks = 3}, out);
+  ASSERT_TRUE(out.converged) << out.why;
+  EXPECT_NEAR(p.x(), 1.0, 1e-13);
+  ASSERT_GE(p.evaluated.size(), 2u);
+  EXPECT_DOUBLE_EQ(p.evaluated[1], 1.25);
+  // Where every halving is rejected too, the origin itself is tried last (exactly: the guess's
+  // whole remaining fraction taken back), and the iteration goes on from there.
+  ScalarProblem q([](double x) { return std::log(x); }, [](double x) { return 1.0 / x; }, 0.0,
+                  1e-13);
+  q.domain = [](double x) { return x > 2.99; };  // 1.25, 2.125, 2.5625 all outside
+  q.guess(3.0, -3.5, 1.0);
+  newton_iterate(q, NewtonSettings{.max_iterations = 25, .max_backtracks = 3}, out);
+  EXPECT_FALSE(out.converged);  // the root lies outside the domain
+  ASSERT_GE(q.evaluated.size(), 5u);
+  EXPECT_EQ(q.evaluated[4], 3.0);
+  EXPECT_EQ(q.retreated, (std::vector<double>{0.5, 0.25, 0.125, 0.125, 0.5, 0.25, 0.125}));
+  // Without a guess (guess_fraction 0) a rejected first iterate ends the iteration at once.
+  ScalarProblem r([](double x) { return std::log(x); }, [](double x) { return 1.0 / x; }, -0.5,
+                  1e-13);
+  r.domain = [](double x) { return x > 0.0; };
+  newton_iterate(r, NewtonSettings{.max_iterations = 25, .max_backtracks = 3}, out);
+  EXPECT_FALSE(out.converged);
+  EXPECT_TRUE(r.retreated.empty());
+  EXPECT_EQ(out.why.find("halvings"), std::string::npos) << out.why;
 }
 
 TEST(Newton, GivesUpWhenTheBacktracksAreSpentAndSaysWhy) {
