@@ -5,7 +5,8 @@
 /// fidelity with --set overrides (e.g. shell.mesh, tube lengths).
 ///
 ///   build/perf/robot_assembly SCENE [--set key=value]... [--threads N] [--load-steps K]
-///                             [--tolerance T] [--max-cuts C] [--geometric-stiffness] [--eps-n E] [--symmetric] [--turn DEG
+///                             [--tolerance T] [--max-cuts C] [--geometric-stiffness] [--eps-n E]
+///                             [--symmetric] [--turn DEG
 ///                             [--turn-step DEG] [--profile]]
 ///                             [--dynamic [--damping C] [--friction MU] [--max-tip-turn DEG]
 ///                             [--easy-iterations N]]
@@ -40,12 +41,13 @@ int main(int argc, char** argv) {
   using namespace ctrfe;
   using clock = std::chrono::steady_clock;
   if (argc < 2) {
-    std::fprintf(stderr,
-                 "usage: robot_assembly SCENE [--set key=value]... [--threads N] "
-                 "[--load-steps K] [--tolerance T] [--max-cuts C] [--geometric-stiffness] [--eps-n E] "
-                 "[--symmetric] [--turn "
-                 "DEG [--turn-step DEG] [--profile]] [--dynamic [--damping C] [--friction MU] "
-                 "[--max-tip-turn DEG] [--easy-iterations N]]\n");
+    std::fprintf(
+        stderr,
+        "usage: robot_assembly SCENE [--set key=value]... [--threads N] "
+        "[--load-steps K] [--tolerance T] [--max-cuts C] [--geometric-stiffness] [--eps-n E] "
+        "[--symmetric] [--turn "
+        "DEG [--turn-step DEG] [--profile]] [--dynamic [--damping C] [--friction MU] "
+        "[--max-tip-turn DEG] [--easy-iterations N]]\n");
     return 2;
   }
   std::vector<Override> overrides{{"scene.fidelity", "\"shell\""}};
@@ -153,11 +155,12 @@ int main(int argc, char** argv) {
         std::fprintf(
             stderr,
             "  step %5ld t %.5f s dt %.2e %s alpha_m %7.2f alpha(L) %8.3f deg, %2d Newton, "
-            "%d cuts, %4d contacts, max %.3g N, U %.4g K %.3g D %.3g W %.4g mJ, %.0f s, ETA "
+            "%d cuts, %4d contacts (%d unprojected), max %.3g N, U %.4g K %.3g D %.3g W %.4g mJ, "
+            "%.0f s, ETA "
             "%.0f s\n",
             s.step, s.time, s.dt, s.direction.c_str(), s.alpha_m_deg, s.alpha_L_deg, s.newton,
-            s.cuts, s.contacts, s.max_lambda, s.strain_energy + s.contact_energy, s.kinetic_energy,
-            s.damping_work, s.input_work, s.seconds, eta);
+            s.cuts, s.contacts, s.unprojected, s.max_lambda, s.strain_energy + s.contact_energy,
+            s.kinetic_energy, s.damping_work, s.input_work, s.seconds, eta);
         if (s.cuts > 0) std::fprintf(stderr, "    last cut: %s\n", s.cut_reason.c_str());
       };
       const drivers::ActuationReport a = drivers::actuate_robot(r, actuation);

@@ -143,6 +143,7 @@ ActuationReport actuate_robot(AssembledRobot& r, const RobotActuationOptions& o)
     if (rec.cuts > 0) s.cut_reason = ti.totals().last_failure;
     const contact::ContactSummary c = r.pair->summary(0.0);
     s.contacts = c.found;
+    s.unprojected = c.unprojected;
     s.max_lambda = c.max_lambda;
     s.total_lambda = c.total_lambda;
     s.strain_energy = rec.strain_energy;

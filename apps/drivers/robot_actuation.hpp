@@ -35,13 +35,16 @@ namespace ctrfe::drivers {
 struct ActuationStep {
   long step = 0;  ///< 0: the assembled state
   double time = 0.0, dt = 0.0;
-  std::string direction;      ///< the leg's
-  double alpha_m_deg = 0.0;   ///< the motor angle (from assembly)
-  double alpha_L_deg = 0.0;   ///< the relative twist at the distal end, unwrapped, 0 at assembly
-  int newton = 0;             ///< Newton iterations of the accepted attempt (all sub-steps)
-  int cuts = 0;               ///< failed or rejected attempts before it
-  std::string cut_reason;     ///< why the last of them failed (empty without cuts)
-  int contacts = 0;           ///< contact points found
+  std::string direction;     ///< the leg's
+  double alpha_m_deg = 0.0;  ///< the motor angle (from assembly)
+  double alpha_L_deg = 0.0;  ///< the relative twist at the distal end, unwrapped, 0 at assembly
+  int newton = 0;            ///< Newton iterations of the accepted attempt (all sub-steps)
+  int cuts = 0;              ///< failed or rejected attempts before it
+  std::string cut_reason;    ///< why the last of them failed (empty without cuts)
+  int contacts = 0;          ///< contact points found
+  /// Contactor nodes with candidate faces but no contact point (beyond every face: off the
+  /// bore's end beyond the fringe, or in a corner's dead zone): such a node feels no barrier.
+  int unprojected = 0;
   double max_lambda = 0.0;    ///< the largest contact force [N]
   double total_lambda = 0.0;  ///< their sum [N]
   double strain_energy = 0.0, contact_energy = 0.0, kinetic_energy = 0.0;  ///< [mJ]

@@ -167,6 +167,7 @@ RunResult run_robot(const Scene& scene, const RobotRunControl& control) {
     column(result, "input_work", "mJ").values.push_back(s.input_work);
     column(result, "motor_torque", "N mm").values.push_back(s.motor_torque);
     column(result, "contact_points", "1").values.push_back(s.contacts);
+    column(result, "unprojected_nodes", "1").values.push_back(s.unprojected);
     column(result, "max_contact_force", "N").values.push_back(s.max_lambda);
     column(result, "total_contact_force", "N").values.push_back(s.total_lambda);
     column(result, "newton_iterations", "1").values.push_back(s.newton);
