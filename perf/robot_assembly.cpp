@@ -45,7 +45,7 @@ int main(int argc, char** argv) {
         stderr,
         "usage: robot_assembly SCENE [--set key=value]... [--threads N] "
         "[--load-steps K] [--tolerance T] [--max-cuts C] [--geometric-stiffness] [--eps-n E] "
-        "[--symmetric] [--turn "
+        "[--symmetric] [--fringe-band MM] [--turn "
         "DEG [--turn-step DEG] [--profile]] [--dynamic [--damping C] [--friction MU] "
         "[--max-tip-turn DEG] [--easy-iterations N]]\n");
     return 2;
@@ -77,6 +77,8 @@ int main(int argc, char** argv) {
       options.contact.eps_N = std::atof(argv[++i]);
     } else if (a == "--easy-iterations" && i + 1 < argc) {
       actuation.stepping.easy_iterations = std::atoi(argv[++i]);
+    } else if (a == "--fringe-band" && i + 1 < argc) {
+      options.contact.projection.free_edge_band = std::atof(argv[++i]);
     } else if (a == "--symmetric") {
       options.contact.symmetric = true;
     } else if (a == "--dynamic") {
