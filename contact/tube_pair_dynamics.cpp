@@ -218,11 +218,21 @@ bool TubePairDynamics::evaluate(bool with_tangent) {
     if (p.found && !(p.gap > 0.0)) {
       std::ostringstream s;
       s << (p.role == 0 ? "inner" : "outer") << " node " << p.node << " has the gap " << p.gap
-        << " mm to " << (p.role == 0 ? "outer" : "inner") << " face " << p.face
-        << " (the constraint function admits only g > 0)";
+        << " mm to " << (p.role == 0 ? "outer" : "inner") << " face " << p.face << " ("
+        << to_string(p.status) << "; the constraint function admits only g > 0)";
+      const auto k = static_cast<std::size_t>(p.index);
+      if (k < last_admitted_.size()) {
+        // Where the node stood at the last configuration admitted: a face switch shows here.
+        const ContactPoint& q = last_admitted_[k];
+        s << "; at the last admitted state: "
+          << (q.found ? "face " + std::to_string(q.face) + " (" + to_string(q.status) + ")"
+                      : std::string("no contact point"))
+          << ", gap " << q.gap << " mm, lambda " << q.lambda << " N";
+      }
       rejection_ = s.str();
       return false;
     }
+  last_admitted_ = pair_.contacts();
   return true;
 }
 

@@ -147,6 +147,8 @@ class TubePairDynamics final : public dynamics::SecondOrderSystem {
   std::vector<char> accepted_found_;
   std::vector<double> accepted_lambda_;
   ContactChanges last_changes_;
+  // The contact points of the last configuration evaluate() admitted (a rejection's context).
+  std::vector<ContactPoint> last_admitted_;
   std::vector<ContactChanges> events_;
   void accept_contacts();
   Vector v_last_;  // the velocity of the last damping_force call

@@ -9,7 +9,7 @@
 ///                             [--symmetric] [--turn DEG
 ///                             [--turn-step DEG] [--profile]]
 ///                             [--dynamic [--damping C] [--friction MU] [--max-tip-turn DEG]
-///                             [--easy-iterations N]]
+///                             [--easy-iterations N] [--keep-fraction F]]
 ///
 /// --dynamic actuates the assembled robot in time (apps/drivers/robot_actuation.hpp) on the
 /// scene's [actuation] sweep (set its range with --set actuation.to_deg=...) at
@@ -45,9 +45,9 @@ int main(int argc, char** argv) {
         stderr,
         "usage: robot_assembly SCENE [--set key=value]... [--threads N] "
         "[--load-steps K] [--tolerance T] [--max-cuts C] [--geometric-stiffness] [--eps-n E] "
-        "[--symmetric] [--fringe-band MM] [--turn "
+        "[--symmetric] [--fringe-band MM] [--closest-point] [--turn "
         "DEG [--turn-step DEG] [--profile]] [--dynamic [--damping C] [--friction MU] "
-        "[--max-tip-turn DEG] [--easy-iterations N]]\n");
+        "[--max-tip-turn DEG] [--easy-iterations N] [--keep-fraction F]]\n");
     return 2;
   }
   std::vector<Override> overrides{{"scene.fidelity", "\"shell\""}};
@@ -79,6 +79,10 @@ int main(int argc, char** argv) {
       actuation.stepping.easy_iterations = std::atoi(argv[++i]);
     } else if (a == "--fringe-band" && i + 1 < argc) {
       options.contact.projection.free_edge_band = std::atof(argv[++i]);
+    } else if (a == "--keep-fraction" && i + 1 < argc) {
+      actuation.dissipation.keep_fraction = std::atof(argv[++i]);
+    } else if (a == "--closest-point") {
+      options.contact.projection.normal_field = false;
     } else if (a == "--symmetric") {
       options.contact.symmetric = true;
     } else if (a == "--dynamic") {
