@@ -8,6 +8,7 @@
 #include <unistd.h>
 
 #include <bit>
+#include <cmath>
 #include <cstdint>
 #include <cstdlib>
 #include <filesystem>
@@ -208,6 +209,24 @@ void expect_same_result(const RunResult& expected, const RunResult& actual) {
     EXPECT_EQ(expected.backbones[k].direction, actual.backbones[k].direction) << where;
     expect_same_rows(expected.backbones[k].points, actual.backbones[k].points, where + " points");
   }
+  const SurfaceSeries &es = expected.surfaces, &as = actual.surfaces;
+  expect_same_rows(es.points, as.points, "surfaces points");
+  EXPECT_EQ(es.cell_type, as.cell_type);
+  EXPECT_EQ(es.nodes_per_cell, as.nodes_per_cell);
+  EXPECT_EQ(es.cells, as.cells);
+  EXPECT_EQ(es.outer_points, as.outer_points);
+  ASSERT_EQ(es.snapshots.size(), as.snapshots.size());
+  for (std::size_t k = 0; k < es.snapshots.size(); ++k) {
+    const std::string where = "surface snapshot " + std::to_string(k);
+    expect_same_bits(es.snapshots[k].time, as.snapshots[k].time, where + " time");
+    expect_same_bits(es.snapshots[k].alpha_m_deg, as.snapshots[k].alpha_m_deg, where);
+    EXPECT_EQ(es.snapshots[k].direction, as.snapshots[k].direction) << where;
+    expect_same_rows(es.snapshots[k].displacement, as.snapshots[k].displacement, where);
+  }
+  EXPECT_EQ(expected.reference_fidelity, actual.reference_fidelity);
+  ASSERT_EQ(expected.reference_sweeps.size(), actual.reference_sweeps.size());
+  for (std::size_t i = 0; i < expected.reference_sweeps.size(); ++i)
+    expect_same_sweep(expected.reference_sweeps[i], actual.reference_sweeps[i]);
   ASSERT_EQ(expected.profile.size(), actual.profile.size());
   for (std::size_t i = 0; i < expected.profile.size(); ++i) {
     const std::string where = "profile " + std::to_string(i);
@@ -245,6 +264,40 @@ TEST_F(ResultsWriterTest, RoundTripPreservesEveryValue) {
   EXPECT_TRUE(fs::exists(path));
   EXPECT_FALSE(fs::exists(path.string() + ".partial"));
   expect_same_result(written, read_results(path.string()));
+}
+
+// A robot run's extras: both tubes' surfaces (two tri6 cells, two snapshots with displacements
+// that are not round numbers) and the kinematic reference sweeps, read back bit for bit; a
+// snapshot of the wrong size is refused with its path, and nothing is left on disk.
+TEST_F(ResultsWriterTest, RobotSurfacesAndReferenceRoundTrip) {
+  RunResult written = synthetic_result();
+  SurfaceSeries& sf = written.surfaces;
+  for (int i = 0; i < 9; ++i) sf.points.push_back({0.1 * i, std::sqrt(2.0 + i), -1.0 / (3 + i)});
+  sf.cell_type = "triangle6";
+  sf.nodes_per_cell = 6;
+  sf.cells = {0, 1, 2, 3, 4, 5, 2, 1, 6, 4, 7, 8};
+  sf.outer_points = 4;
+  for (int k = 0; k < 2; ++k) {
+    SurfaceSeries::Snapshot snap{0.25 * k, 30.0 * k, k ? "ccw" : "cw", {}};
+    for (int i = 0; i < 9; ++i) snap.displacement.push_back({1e-3 * i * k, -std::exp(-i), 1.0 / 7});
+    sf.snapshots.push_back(snap);
+  }
+  written.reference_fidelity = "kinematic";
+  written.reference_sweeps = written.sweeps;
+  const fs::path path = dir_ / "robot.h5";
+  write_results(path.string(), written);
+  expect_same_result(written, read_results(path.string()));
+
+  RunResult bad = written;
+  bad.surfaces.snapshots[1].displacement.pop_back();
+  const fs::path bad_path = dir_ / "bad.h5";
+  try {
+    write_results(bad_path.string(), bad);
+    ADD_FAILURE() << "a short snapshot was written";
+  } catch (const std::exception& e) {
+    EXPECT_NE(std::string(e.what()).find("/surfaces/snapshots/1"), std::string::npos) << e.what();
+  }
+  EXPECT_FALSE(fs::exists(bad_path));
 }
 
 // A checkpoint is a results file plus /checkpoint: both read back exactly; a plain results file
