@@ -4,6 +4,7 @@
 #include <Eigen/Geometry>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <numbers>
 
 #include "apps/drivers/actuation_schedule.hpp"
@@ -97,8 +98,21 @@ RunResult run_robot(const Scene& scene, const RobotRunControl& control) {
   AssembledRobot robot = straighten_robot(scene, assembly);
   say("release: the curvatures grown from 0 to the tubes' own with contact on (" +
       std::to_string(assembly.release.load_steps) + " load steps)");
+  // Each load step of the release reported, and a stop asked for honoured between them (the
+  // release of the paper preset takes a minute).
+  assembly.release.on_step = [&](const contact::TubePairStaticStep& st) {
+    char line[160];
+    std::snprintf(line, sizeof line,
+                  "release: mu %.4f %s after %d Newton iterations, %d contact points, %.1f s",
+                  st.load_factor, st.accepted ? "accepted" : "cut", st.iterations, st.active,
+                  st.seconds);
+    say(line);
+    if (control.cancelled && control.cancelled()) throw Cancel{};
+  };
   try {
     release_robot(robot, assembly);
+  } catch (const Cancel&) {
+    throw RobotRunCancelled("the robot run was stopped during the assembly's release");
   } catch (const std::runtime_error& e) {
     throw ShellRunError(std::string("the assembly failed: ") + e.what());
   }

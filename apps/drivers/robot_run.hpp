@@ -20,11 +20,12 @@ namespace ctrfe::drivers {
 
 struct RobotRunControl {
   /// Called at the start of each phase ("straighten", "release", "actuate") with a line that
-  /// says what it does.
+  /// says what it does, and after each load step of the release.
   std::function<void(const std::string&)> phase;
   /// After every accepted time step of the actuation (Krylov iterations: 0, a direct solve).
   std::function<void(const ShellProgress&)> progress;
-  /// Polled after every accepted step: true ends the run with RobotRunCancelled.
+  /// Polled after every load step of the release and every accepted time step: true ends the
+  /// run with RobotRunCancelled.
   std::function<bool()> cancelled;
 };
 
