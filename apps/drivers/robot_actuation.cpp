@@ -115,7 +115,8 @@ ActuationReport actuate_robot(AssembledRobot& r, const RobotActuationOptions& o)
       std::max(opt.newton.absolute_tolerance, o.force_tolerance * r.holding_force);
   opt.stepping = o.stepping;
   opt.record_series = false;
-  dynamics::TimeIntegrator ti(system, dynamics::make_scheme(o.scheme), opt);
+  opt.rayleigh = o.rayleigh;
+  dynamics::TimeIntegrator ti(system, dynamics::make_scheme(o.scheme, o.scheme_parameters), opt);
 
   const auto wall_start = std::chrono::steady_clock::now();
   dynamics::Vector f("f", system.dofs());

@@ -28,6 +28,7 @@
 #include "apps/drivers/actuation_schedule.hpp"
 #include "apps/drivers/robot_assembly.hpp"
 #include "contact/tube_pair_dynamics.hpp"
+#include "core/dynamics/schemes.hpp"
 #include "core/dynamics/time_integrator.hpp"
 
 namespace ctrfe::drivers {
@@ -84,7 +85,9 @@ struct RobotActuationOptions {
                                  .line_search = false,
                                  .max_backtracks = 6};
   dynamics::StepControl stepping{.max_cuts = 10, .easy_iterations = 8, .grow_after = 2};
-  std::string scheme = "bathe";                       ///< core/dynamics make_scheme names
+  std::string scheme = "bathe";  ///< core/dynamics make_scheme names
+  dynamics::SchemeParameters scheme_parameters;
+  dynamics::RayleighDamping rayleigh;                 ///< on top of the contact's dissipation
   std::string mass = "lumped";                        ///< "lumped" | "consistent"
   std::function<void(const ActuationStep&)> on_step;  ///< after every accepted step
 };

@@ -127,6 +127,10 @@ RunResult run_robot(const Scene& scene, const RobotRunControl& control) {
   o.newton.max_iterations = std::max(o.newton.max_iterations, scene.shell.max_newton_iterations);
   o.stepping.max_cuts = std::max(o.stepping.max_cuts, scene.shell.max_cuts);
   o.scheme = scene.shell.scheme;
+  o.scheme_parameters.gamma = scene.shell.gamma;
+  o.scheme_parameters.rho_infinity = scene.shell.rho_infinity;
+  o.scheme_parameters.alpha = scene.shell.hht_alpha;
+  o.rayleigh = {scene.shell.rayleigh_alpha, scene.shell.rayleigh_beta};
   o.mass = scene.shell.mass;
 
   RunResult result;
