@@ -23,27 +23,6 @@ constexpr double kDeg = std::numbers::pi / 180.0;
 /// Thrown from the step callback to leave the integrator.
 struct Cancel {};
 
-SeriesColumn& column(RunResult& r, const std::string& name, const std::string& unit) {
-  for (SeriesColumn& c : r.time_series)
-    if (c.name == name) return c;
-  r.time_series.push_back({name, unit, {}});
-  return r.time_series.back();
-}
-
-/// The centroids of a tube's rings, base to tip (build_tube_mesh numbers nodes ring by ring).
-std::vector<std::array<double, 3>> ring_centres(const kernels::ShellSystem& shell,
-                                                const mesh::ShellMesh& m) {
-  const std::size_t per = m.node_sets.at("distal").size();
-  std::vector<std::array<double, 3>> points;
-  for (std::size_t k = 0; k + per <= m.nodes(); k += per) {
-    Eigen::Vector3d c = Eigen::Vector3d::Zero();
-    for (std::size_t j = 0; j < per; ++j) c += shell.position(k + j);
-    c /= double(per);
-    points.push_back({c.x(), c.y(), c.z()});
-  }
-  return points;
-}
-
 /// Both tubes' current node positions, the outer tube's first.
 std::vector<std::array<double, 3>> positions(const AssembledRobot& r) {
   std::vector<std::array<double, 3>> p;
@@ -143,57 +122,50 @@ RunResult run_robot(const Scene& scene, const RobotRunControl& control) {
   const long nominal_steps = long(std::llround(end_time / o.dt));
   double last_backbone = -1e300;
   const std::vector<int>& distal = robot.inner_mesh.node_sets.at("distal");
+  const kernels::TubeRings inner_rings = kernels::tube_rings(robot.inner_mesh);
   const int marker = robot.inner_mesh.node_sets.at("marker")[0];
   result.surfaces = surface_mesh(robot);
   o.on_step = [&](const ActuationStep& s) {
     if (result.sweeps.empty() || result.sweeps.back().direction != s.direction) {
-      SweepResult next;
-      next.direction = s.direction;
-      if (!result.sweeps.empty()) {
-        // The reversal's state opens the next sweep too, as the kinematic sweeps share ends.
-        const SweepResult& prev = result.sweeps.back();
-        next.alpha_m_deg.push_back(prev.alpha_m_deg.back());
-        next.alpha_L_deg.push_back(prev.alpha_L_deg.back());
-        next.tip_position.push_back(prev.tip_position.back());
-        next.tip_quaternion.push_back(prev.tip_quaternion.back());
-        next.tube_tip_angle_deg.push_back(prev.tube_tip_angle_deg.back());
-      }
-      result.sweeps.push_back(std::move(next));
+      const SweepResult none;
+      result.sweeps.push_back(
+          sweep_after(result.sweeps.empty() ? none : result.sweeps.back(), s.direction));
     }
     SweepResult& sw = result.sweeps.back();
     const Eigen::Matrix3d f = section_frame(*robot.inner, distal, marker, false);
     const Eigen::Quaterniond q(f);
-    const std::vector<std::array<double, 3>> centres = ring_centres(*robot.inner, robot.inner_mesh);
+    const Eigen::Vector3d tip = ring_centre(*robot.inner, inner_rings, inner_rings.rings - 1);
     const std::vector<TwistStation> twist = twist_profile(robot);
     sw.alpha_m_deg.push_back(s.alpha_m_deg);
     sw.alpha_L_deg.push_back(s.alpha_L_deg);
-    sw.tip_position.push_back(centres.back());
+    sw.tip_position.push_back({tip.x(), tip.y(), tip.z()});
     sw.tip_quaternion.push_back({q.w(), q.x(), q.y(), q.z()});
     // Each tube's twist at its tip from its base ring, the inner's with the motor's turn.
     sw.tube_tip_angle_deg.push_back(
         {twist.back().outer_twist / kDeg, s.alpha_m_deg + twist.back().inner_twist / kDeg});
     sw.newton_iterations += s.newton;
     sw.continuation_steps += s.step > 0 ? 1 : 0;
-    column(result, "time", "s").values.push_back(s.time);
-    column(result, "dt", "s").values.push_back(s.dt);
-    column(result, "alpha_m_deg", "deg").values.push_back(s.alpha_m_deg);
-    column(result, "alpha_L_deg", "deg").values.push_back(s.alpha_L_deg);
-    column(result, "kinetic_energy", "mJ").values.push_back(s.kinetic_energy);
-    column(result, "strain_energy", "mJ").values.push_back(s.strain_energy);
-    column(result, "contact_energy", "mJ").values.push_back(s.contact_energy);
-    column(result, "damping_work", "mJ").values.push_back(s.damping_work);
-    column(result, "input_work", "mJ").values.push_back(s.input_work);
-    column(result, "motor_torque", "N mm").values.push_back(s.motor_torque);
-    column(result, "contact_points", "1").values.push_back(s.contacts);
-    column(result, "unprojected_nodes", "1").values.push_back(s.unprojected);
-    column(result, "max_contact_force", "N").values.push_back(s.max_lambda);
-    column(result, "total_contact_force", "N").values.push_back(s.total_lambda);
-    column(result, "newton_iterations", "1").values.push_back(s.newton);
-    column(result, "cuts", "1").values.push_back(s.cuts);
+    series_column(result, "time", "s").values.push_back(s.time);
+    series_column(result, "dt", "s").values.push_back(s.dt);
+    series_column(result, "alpha_m_deg", "deg").values.push_back(s.alpha_m_deg);
+    series_column(result, "alpha_L_deg", "deg").values.push_back(s.alpha_L_deg);
+    series_column(result, "kinetic_energy", "mJ").values.push_back(s.kinetic_energy);
+    series_column(result, "strain_energy", "mJ").values.push_back(s.strain_energy);
+    series_column(result, "contact_energy", "mJ").values.push_back(s.contact_energy);
+    series_column(result, "damping_work", "mJ").values.push_back(s.damping_work);
+    series_column(result, "input_work", "mJ").values.push_back(s.input_work);
+    series_column(result, "motor_torque", "N mm").values.push_back(s.motor_torque);
+    series_column(result, "contact_points", "1").values.push_back(s.contacts);
+    series_column(result, "unprojected_nodes", "1").values.push_back(s.unprojected);
+    series_column(result, "max_contact_force", "N").values.push_back(s.max_lambda);
+    series_column(result, "total_contact_force", "N").values.push_back(s.total_lambda);
+    series_column(result, "newton_iterations", "1").values.push_back(s.newton);
+    series_column(result, "cuts", "1").values.push_back(s.cuts);
     if (std::abs(s.alpha_m_deg - last_backbone) >= scene.shell.backbone_every_deg - 1e-9 ||
         s.time >= end_time - 1e-12) {
       last_backbone = s.alpha_m_deg;
-      result.backbones.push_back({s.alpha_m_deg, s.direction, centres});
+      result.backbones.push_back(
+          {s.alpha_m_deg, s.direction, ring_centres(*robot.inner, inner_rings)});
       SurfaceSeries::Snapshot snap{s.time, s.alpha_m_deg, s.direction, positions(robot)};
       for (std::size_t i = 0; i < snap.displacement.size(); ++i)
         for (std::size_t c = 0; c < 3; ++c) snap.displacement[i][c] -= result.surfaces.points[i][c];

@@ -29,13 +29,14 @@ double angle_between(const Eigen::Matrix3d& from, const Eigen::Matrix3d& to) {
   return std::atan2(t.dot(m.cross(n)), m.dot(n));
 }
 
-/// The mesh's stations: consecutive blocks of nodes at one arc length (build_tube_mesh numbers
-/// the nodes station by station, the first of each at angle 0, the marker's angle).
+/// The mesh's stations (kernels::tube_rings: consecutive blocks of nodes at one arc length, the
+/// first of each at angle 0, the marker's angle), as node lists.
 std::vector<std::vector<int>> stations(const mesh::ShellMesh& m) {
-  const std::size_t per = m.node_sets.at("distal").size();
-  std::vector<std::vector<int>> out(m.arc_length.extent(0) / per);
+  const kernels::TubeRings rings = kernels::tube_rings(m);
+  std::vector<std::vector<int>> out(rings.rings);
   for (std::size_t k = 0; k < out.size(); ++k)
-    for (std::size_t j = 0; j < per; ++j) out[k].push_back(int(k * per + j));
+    for (std::size_t j = 0; j < rings.nodes_per_ring; ++j)
+      out[k].push_back(int(k * rings.nodes_per_ring + j));
   return out;
 }
 

@@ -26,4 +26,23 @@ Eigen::Matrix3d section_frame(const kernels::ShellSystem& s, const std::vector<i
   return f;
 }
 
+Eigen::Vector3d ring_centre(const kernels::ShellSystem& shell, const kernels::TubeRings& rings,
+                            std::size_t ring) {
+  Eigen::Vector3d c = Eigen::Vector3d::Zero();
+  for (std::size_t j = 0; j < rings.nodes_per_ring; ++j)
+    c += shell.position(ring * rings.nodes_per_ring + j);
+  return c / double(rings.nodes_per_ring);
+}
+
+std::vector<std::array<double, 3>> ring_centres(const kernels::ShellSystem& shell,
+                                                const kernels::TubeRings& rings) {
+  std::vector<std::array<double, 3>> points;
+  points.reserve(rings.rings);
+  for (std::size_t k = 0; k < rings.rings; ++k) {
+    const Eigen::Vector3d c = ring_centre(shell, rings, k);
+    points.push_back({c.x(), c.y(), c.z()});
+  }
+  return points;
+}
+
 }  // namespace ctrfe::drivers

@@ -45,13 +45,6 @@ mesh::ShellMesh tube_mesh(const Tube& tube, const ShellOptions& o) {
   return mesh::build_tube_mesh(tube_mesh_spec(tube, o));
 }
 
-SeriesColumn& column(RunResult& r, const std::string& name, const std::string& unit) {
-  for (SeriesColumn& c : r.time_series)
-    if (c.name == name) return c;
-  r.time_series.push_back({name, unit, {}});
-  return r.time_series.back();
-}
-
 }  // namespace
 
 RunResult run_shell(const Scene& scene, const ShellRunControl& control) {
@@ -141,9 +134,7 @@ RunResult run_shell(const Scene& scene, const ShellRunControl& control) {
     const double about_z = std::atan2(rel(1, 0) - rel(0, 1), rel(0, 0) + rel(1, 1));
     unwrapped += std::remainder(about_z - std::remainder(unwrapped, 2 * pi), 2 * pi);
     const double alpha_L = start_deg + unwrapped / kDeg;
-    Vec3 c = Vec3::Zero();
-    for (int n : distal) c += shell.position(std::size_t(n));
-    c /= double(distal.size());
+    const Vec3 c = ring_centre(shell, rings, rings.rings - 1);  // the distal ring's
     const Eigen::Quaterniond q(f);
     sweep->alpha_m_deg.push_back(alpha_m);
     sweep->alpha_L_deg.push_back(alpha_L);
@@ -155,30 +146,20 @@ RunResult run_shell(const Scene& scene, const ShellRunControl& control) {
     const long step = rec.step + step_offset;
     const long krylov = ti.totals().linear_iterations - krylov_before;
     krylov_before = ti.totals().linear_iterations;
-    column(result, "time", "s").values.push_back(rec.time);
-    column(result, "dt", "s").values.push_back(rec.dt);
-    column(result, "alpha_m_deg", "deg").values.push_back(alpha_m);
-    column(result, "alpha_L_deg", "deg").values.push_back(alpha_L);
-    column(result, "lag_deg", "deg").values.push_back(alpha_m - alpha_L);
-    column(result, "kinetic_energy", "mJ").values.push_back(rec.kinetic_energy);
-    column(result, "strain_energy", "mJ").values.push_back(rec.strain_energy);
-    column(result, "newton_iterations", "1").values.push_back(rec.newton_iterations);
-    column(result, "krylov_iterations", "1").values.push_back(double(krylov));
-    column(result, "cuts", "1").values.push_back(rec.cuts);
+    series_column(result, "time", "s").values.push_back(rec.time);
+    series_column(result, "dt", "s").values.push_back(rec.dt);
+    series_column(result, "alpha_m_deg", "deg").values.push_back(alpha_m);
+    series_column(result, "alpha_L_deg", "deg").values.push_back(alpha_L);
+    series_column(result, "lag_deg", "deg").values.push_back(alpha_m - alpha_L);
+    series_column(result, "kinetic_energy", "mJ").values.push_back(rec.kinetic_energy);
+    series_column(result, "strain_energy", "mJ").values.push_back(rec.strain_energy);
+    series_column(result, "newton_iterations", "1").values.push_back(rec.newton_iterations);
+    series_column(result, "krylov_iterations", "1").values.push_back(double(krylov));
+    series_column(result, "cuts", "1").values.push_back(rec.cuts);
     if (std::abs(alpha_m - last_backbone) >= o.backbone_every_deg - 1e-9 ||
         rec.time >= end_time - 1e-12) {
       last_backbone = alpha_m;
-      Backbone b;
-      b.alpha_m_deg = alpha_m;
-      b.direction = direction;
-      for (std::size_t k = 0; k < rings.rings; ++k) {
-        Vec3 p = Vec3::Zero();
-        for (std::size_t j = 0; j < rings.nodes_per_ring; ++j)
-          p += shell.position(k * rings.nodes_per_ring + j);
-        p /= double(rings.nodes_per_ring);
-        b.points.push_back({p.x(), p.y(), p.z()});
-      }
-      result.backbones.push_back(std::move(b));
+      result.backbones.push_back({alpha_m, direction, ring_centres(shell, rings)});
     }
     if (control.progress) {
       ShellProgress pr;
@@ -241,21 +222,15 @@ RunResult run_shell(const Scene& scene, const ShellRunControl& control) {
       ti.initialize(resume->time, v, a);  // records the state again: not into the results
       ti.on_step = on_step;
     } else {
-      result.sweeps.push_back(SweepResult{});
-      SweepResult& s = result.sweeps.back();
-      s.direction = legs[leg].direction;
       if (leg == 0) {
-        sweep = &s;
+        result.sweeps.push_back(SweepResult{});
+        result.sweeps.back().direction = legs[leg].direction;
+        sweep = &result.sweeps.back();
         ti.initialize(0.0);  // at rest, stress-free; records the initial state
       } else {
-        // The reversal's state opens the next sweep too, as the kinematic sweeps share ends.
-        const SweepResult& prev = result.sweeps[leg - 1];
-        s.alpha_m_deg.push_back(prev.alpha_m_deg.back());
-        s.alpha_L_deg.push_back(prev.alpha_L_deg.back());
-        s.tip_position.push_back(prev.tip_position.back());
-        s.tip_quaternion.push_back(prev.tip_quaternion.back());
-        s.tube_tip_angle_deg.push_back(prev.tube_tip_angle_deg.back());
-        sweep = &s;
+        // The reversal's state opens the next sweep too.
+        result.sweeps.push_back(sweep_after(result.sweeps[leg - 1], legs[leg].direction));
+        sweep = &result.sweeps.back();
       }
     }
     dynamics::DynamicReport rep;

@@ -89,8 +89,8 @@ struct ShellRunControl {
 };
 
 /// Runs the shell fidelity of `scene` (fidelity shell, one tube). Throws std::invalid_argument
-/// for a scene it cannot run (more than one tube: robot_run.hpp runs two) or a checkpoint of another scene, ShellRunError
-/// when a step fails for good.
+/// for a scene it cannot run (more than one tube: robot_run.hpp runs two) or a checkpoint of
+/// another scene, ShellRunError when a step fails for good.
 RunResult run_shell(const Scene& scene, const ShellRunControl& control = {});
 
 }  // namespace ctrfe::drivers

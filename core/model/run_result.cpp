@@ -103,6 +103,25 @@ std::optional<std::string> scan(const std::vector<std::array<double, N>>& rows,
 
 }  // namespace
 
+SeriesColumn& series_column(RunResult& r, const std::string& name, const std::string& unit) {
+  for (SeriesColumn& c : r.time_series)
+    if (c.name == name) return c;
+  r.time_series.push_back({name, unit, {}});
+  return r.time_series.back();
+}
+
+SweepResult sweep_after(const SweepResult& previous, const std::string& direction) {
+  SweepResult next;
+  next.direction = direction;
+  if (previous.alpha_m_deg.empty()) return next;
+  next.alpha_m_deg.push_back(previous.alpha_m_deg.back());
+  next.alpha_L_deg.push_back(previous.alpha_L_deg.back());
+  next.tip_position.push_back(previous.tip_position.back());
+  next.tip_quaternion.push_back(previous.tip_quaternion.back());
+  next.tube_tip_angle_deg.push_back(previous.tube_tip_angle_deg.back());
+  return next;
+}
+
 std::optional<std::string> first_non_finite(const RunResult& r) {
   for (const SweepResult& s : r.sweeps) {
     const std::string g = "/sweeps/" + s.direction + "/";

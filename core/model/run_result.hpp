@@ -105,6 +105,14 @@ struct RunResult {
   }
 };
 
+/// The time-series column `name` of `result`, created (empty, with `unit`) at the end if new.
+SeriesColumn& series_column(RunResult& result, const std::string& name, const std::string& unit);
+
+/// The sweep that follows `previous` after a reversal: `direction`, opened by previous's last
+/// state (the kinematic sweeps share their ends, and a dynamic run's reversal state belongs to
+/// both legs).
+SweepResult sweep_after(const SweepResult& previous, const std::string& direction);
+
 /// Largest |alpha_L(CW) - alpha_L(CCW)| over the inputs alpha_m sampled in both sweeps, compared
 /// point by point (no interpolation): the sweeps sample a common grid, and two inputs within 1e-9
 /// deg are the same input. An input that occurs more than once in a sweep (a snap: the states
