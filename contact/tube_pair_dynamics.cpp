@@ -223,7 +223,7 @@ bool TubePairDynamics::evaluate(bool with_tangent) {
       const auto k = static_cast<std::size_t>(p.index);
       if (k < last_admitted_.size()) {
         // Where the node stood at the last configuration admitted: a face switch shows here.
-        const ContactPoint& q = last_admitted_[k];
+        const AdmittedContact& q = last_admitted_[k];
         s << "; at the last admitted state: "
           << (q.found ? "face " + std::to_string(q.face) + " (" + to_string(q.status) + ")"
                       : std::string("no contact point"))
@@ -232,7 +232,12 @@ bool TubePairDynamics::evaluate(bool with_tangent) {
       rejection_ = s.str();
       return false;
     }
-  last_admitted_ = pair_.contacts();
+  const std::vector<ContactPoint>& contacts = pair_.contacts();
+  last_admitted_.resize(contacts.size());
+  for (std::size_t k = 0; k < contacts.size(); ++k) {
+    const ContactPoint& p = contacts[k];
+    last_admitted_[k] = {p.found, p.face, p.status, p.gap, p.lambda};
+  }
   return true;
 }
 

@@ -147,8 +147,16 @@ class TubePairDynamics final : public dynamics::SecondOrderSystem {
   std::vector<char> accepted_found_;
   std::vector<double> accepted_lambda_;
   ContactChanges last_changes_;
-  // The contact points of the last configuration evaluate() admitted (a rejection's context).
-  std::vector<ContactPoint> last_admitted_;
+  // Where each contact point stood at the last configuration evaluate() admitted: what a
+  // rejection's message reports of it (a face switch or a gap already near 0). Only these
+  // fields, not whole ContactPoints (a kilobyte each), are copied on every evaluate.
+  struct AdmittedContact {
+    bool found = false;
+    int face = -1;
+    ProjectionStatus status = ProjectionStatus::not_converged;
+    double gap = 0.0, lambda = 0.0;
+  };
+  std::vector<AdmittedContact> last_admitted_;
   std::vector<ContactChanges> events_;
   void accept_contacts();
   Vector v_last_;  // the velocity of the last damping_force call
