@@ -19,7 +19,8 @@
 namespace ctrfe::drivers {
 namespace {
 
-TEST(RobotTurn, StraightTubesTurnRigidlySoTheDistalTwistIsTheMotorAngle) {
+/// Robot C's tubes made straight (10 mm overlap behind the 18 mm transmission), assembled.
+AssembledRobot straight_robot() {
   Scene scene = load_scene(std::string(CTRFE_SOURCE_DIR) + "/scenes/robot_c.toml",
                            {{"scene.fidelity", "\"shell\""}});
   scene.tubes[0].segments = {{SegmentKind::straight, 10.0, 0.0}};
@@ -28,7 +29,12 @@ TEST(RobotTurn, StraightTubesTurnRigidlySoTheDistalTwistIsTheMotorAngle) {
   AssembledRobot r = straighten_robot(scene);
   // Nothing to hold: the straight tubes' only forces are the barrier's across the clearance.
   r.holding_force = 1.0;
-  ASSERT_NO_THROW(release_robot(r));
+  release_robot(r);
+  return r;
+}
+
+TEST(RobotTurn, StraightTubesTurnRigidlySoTheDistalTwistIsTheMotorAngle) {
+  AssembledRobot r = straight_robot();
   StaticTurnOptions o;
   o.to_deg = 360.0;
   o.step_deg = 30.0;
@@ -47,14 +53,7 @@ TEST(RobotTurn, StraightTubesTurnRigidlySoTheDistalTwistIsTheMotorAngle) {
 // stations run from the inner base (s = -18 mm) to the tip (s = 10 mm) at the mesh's spacing.
 // Tolerance as above.
 TEST(RobotTurn, TwistProfileOfARigidTurnIsTheMotorAngleOnTheOverlapAndNoTwist) {
-  Scene scene = load_scene(std::string(CTRFE_SOURCE_DIR) + "/scenes/robot_c.toml",
-                           {{"scene.fidelity", "\"shell\""}});
-  scene.tubes[0].segments = {{SegmentKind::straight, 10.0, 0.0}};
-  scene.tubes[1].segments = {{SegmentKind::straight, 18.0, 0.0},
-                             {SegmentKind::straight, 10.0, 0.0}};
-  AssembledRobot r = straighten_robot(scene);
-  r.holding_force = 1.0;
-  ASSERT_NO_THROW(release_robot(r));
+  AssembledRobot r = straight_robot();
   const std::vector<TwistStation> before = twist_profile(r);
   StaticTurnOptions o;
   o.to_deg = 100.0;
