@@ -73,7 +73,7 @@ void ContactRows::assign(const std::vector<ContactPoint>& points,
     count_ = exec::View<int*>("contact_rows::count", capacity_);
     dof_ = exec::View<int**>("contact_rows::dof", capacity_, kEntries);
     grad_ = exec::View<double**>("contact_rows::grad", capacity_, kEntries);
-    scalars_ = exec::View<double**>("contact_rows::scalars", capacity_, 5);
+    scalars_ = exec::View<double**>("contact_rows::scalars", capacity_, 6);
     normal_ = exec::View<double**>("contact_rows::normal", capacity_, 3);
     weight_ = exec::View<double**>("contact_rows::weight", capacity_, kBlocks);
     arm_alpha_ = exec::View<double***>("contact_rows::arm_alpha", capacity_, kBlocks, 3);
@@ -118,6 +118,7 @@ void ContactRows::assign(const std::vector<ContactPoint>& points,
     scalars(r, 2) = p.gap;
     scalars(r, 3) = own_hessian ? 1.0 : 0.0;
     scalars(r, 4) = p.area;
+    scalars(r, 5) = p.cf.predicted_multiplier(p.lambda, 0.0);
     for (std::size_t d = 0; d < 3; ++d) normal(r, d) = p.normal(long(d));
     for (std::size_t b = 0; b < kBlocks; ++b) {
       weight(r, b) = p.weight[b];
@@ -172,16 +173,20 @@ void ContactRows::gather(const Vector& y, bool subtract, bool second) const {
       });
 }
 
-void ContactRows::add_force(double scale, const Vector& y) const {
+void ContactRows::add_force(double scale, const Vector& y, Multiplier m) const {
   if (scale != 1.0 && scale != -1.0)
     throw std::invalid_argument("ContactRows::add_force: scale must be +1 or -1");
   if (rows_ == 0) return;
   const exec::View<int*> count = count_;
   const exec::View<double**> grad = grad_, scalars = scalars_, slot = slot_;
+  // Column 0 is lambda, column 5 the condensed multiplier; the mismatch is their difference.
+  const std::size_t plus = m == Multiplier::state ? 0 : 5;
+  const bool minus_state = m == Multiplier::mismatch;
   exec::parallel_for(
-      "contact::force_rows", rows_, CTRFE_LAMBDA(count, grad, scalars, slot)(std::size_t r) {
-        for (std::size_t k = 0; k < std::size_t(count(r)); ++k)
-          slot(r, k) = scalars(r, 0) * grad(r, k);
+      "contact::force_rows", rows_,
+      CTRFE_LAMBDA(count, grad, scalars, slot, plus, minus_state)(std::size_t r) {
+        const double lambda = scalars(r, plus) - (minus_state ? scalars(r, 0) : 0.0);
+        for (std::size_t k = 0; k < std::size_t(count(r)); ++k) slot(r, k) = lambda * grad(r, k);
       });
   gather(y, scale < 0.0, false);
 }

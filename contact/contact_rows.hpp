@@ -2,7 +2,8 @@
 #pragma once
 /// @file contact_rows.hpp
 /// The found contact points' rows on the device, for the contact's kernels: per point its
-/// multiplier, condensed stiffness k_i = w_g / w_lambda, gap, tributary area and normal, its
+/// multiplier, condensed stiffness k_i = w_g / w_lambda, condensed multiplier lambda_i - w_i /
+/// w_lambda,i, gap, tributary area and normal, its
 /// constraint row G_i (DOFs and values, up to 35 entries: the contactor node and the face's
 /// nodes, 5 DOFs each), the relative-motion weights and arms B_i (contact_point.hpp) and, with the
 /// geometric stiffness, the gap's Hessian H_i over the row's DOFs. A structure of arrays, one row
@@ -85,9 +86,15 @@ class ContactRows {
   std::size_t rows() const { return rows_; }
   std::size_t dofs() const { return dofs_; }
 
-  /// y += scale sum_i lambda_i G_i^T (the contact force on the shells: scale +1; subtracted
-  /// from an internal force: -1).
-  void add_force(double scale, const Vector& y) const;
+  /// Which multiplier a force takes per point.
+  enum class Multiplier {
+    state,      ///< lambda_i
+    condensed,  ///< lambda_i - w_i / w_lambda,i: what balances in the condensed Newton system
+    mismatch    ///< their difference -w_i / w_lambda,i: the constraint's residual as a force
+  };
+  /// y += scale sum_i m_i G_i^T, m_i the chosen multiplier (the contact force on the shells:
+  /// scale +1; subtracted from an internal force: -1).
+  void add_force(double scale, const Vector& y, Multiplier m = Multiplier::state) const;
   /// y += sum_i [k_i G_i^T (G_i x) - lambda_i H_i x]: the condensed contact tangent times x.
   void add_stiffness(const Vector& x, const Vector& y) const;
   /// d += sum_i B_i^T F_i with F_i the damping and friction force of point i at the relative
@@ -111,12 +118,12 @@ class ContactRows {
 
   std::size_t rows_ = 0, dofs_ = 0, capacity_ = 0;
   bool has_hessian_ = false;
-  exec::View<int*> count_;                      // (row): entries
-  exec::View<int**> dof_;                       // (row, entry)
-  exec::View<double**> grad_;                   // (row, entry): G_i
-  exec::View<double**> scalars_;                // (row, 5): lambda, k, gap, has a Hessian, area
-  exec::View<double**> normal_;                 // (row, xyz)
-  exec::View<double**> weight_;                 // (row, block)
+  exec::View<int*> count_;        // (row): entries
+  exec::View<int**> dof_;         // (row, entry)
+  exec::View<double**> grad_;     // (row, entry): G_i
+  exec::View<double**> scalars_;  // (row, 6): lambda, k, gap, has a Hessian, area, condensed lambda
+  exec::View<double**> normal_;   // (row, xyz)
+  exec::View<double**> weight_;   // (row, block)
   exec::View<double***> arm_alpha_, arm_beta_;  // (row, block, xyz)
   exec::View<double***> hessian_;               // (row, entry, entry), when has_hessian_
   exec::View<double**> slot_, slot2_;           // (row, entry): contributions to gather

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: MIT
 #include "contact/tube_pair_dynamics.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
@@ -20,6 +21,8 @@ class PairSnapshot final : public dynamics::SecondOrderSystem::Snapshot {
  public:
   std::unique_ptr<Snapshot> outer, inner;  // the tubes' own, for their predictors
   TubePairSystem::State state;
+  std::vector<double> multiplier;  // the primal-dual iteration's
+  std::vector<char> has_multiplier;
 };
 
 int node_blocks(const ContactPoint& p) { return p.count / 5; }
@@ -98,6 +101,7 @@ TubePairDynamics::TubePairDynamics(TubePairSystem& pair, kernels::ShellDynamics&
   check_option(o.friction_velocity > 0.0, "friction_velocity", "> 0", o.friction_velocity);
   check_option(o.keep_fraction >= 0.0 && o.keep_fraction < 1.0, "keep_fraction", "[0, 1)",
                o.keep_fraction);
+  check_option(o.dual_band >= 1.0, "dual_band", ">= 1", o.dual_band);
 }
 
 double TubePairDynamics::damping_share(double gap) const {
@@ -139,11 +143,65 @@ std::unique_ptr<dynamics::SecondOrderSystem::Snapshot> TubePairDynamics::save() 
   s->outer = outer_.save();
   s->inner = inner_.save();
   s->state = pair_.save();
+  s->multiplier = multiplier_;
+  s->has_multiplier = has_multiplier_;
   return s;
 }
 
 void TubePairDynamics::restore(const Snapshot& s) {
-  pair_.restore(dynamic_cast<const PairSnapshot&>(s).state);
+  const auto& p = dynamic_cast<const PairSnapshot&>(s);
+  pair_.restore(p.state);
+  multiplier_ = p.multiplier;
+  has_multiplier_ = p.has_multiplier;
+  base_current_ = true;  // the restored contact points are those evaluated there
+}
+
+void TubePairDynamics::set_increment(const Snapshot& start, const Vector& du) {
+  // The configuration is placed from the step's start; the multipliers are the iteration's own
+  // (follow_correction), not the start's.
+  pair_.restore(dynamic_cast<const PairSnapshot&>(start).state);
+  update(du);
+}
+
+void TubePairDynamics::follow_correction(const Vector& delta, double fraction) {
+  if (!primal_dual()) return;
+  if (base_current_) {
+    // A new correction: its base is the configuration the pair evaluated last.
+    const std::vector<ContactPoint>& cp = pair_.contacts();
+    base_lambda_.assign(cp.size(), 0.0);
+    multiplier_.assign(cp.size(), 0.0);
+    has_multiplier_.assign(cp.size(), 0);
+    for (const ContactPoint& p : cp) {
+      const auto i = static_cast<std::size_t>(p.index);
+      base_lambda_[i] = p.found ? p.lambda : 0.0;
+      has_multiplier_[i] = p.found ? 1 : 0;
+    }
+    pair_.multiplier_increments(delta, step_lambda_);
+    base_current_ = false;
+  }
+  for (std::size_t i = 0; i < multiplier_.size(); ++i)
+    if (has_multiplier_[i])
+      multiplier_[i] = std::max(0.0, base_lambda_[i] + fraction * step_lambda_[i]);
+}
+
+void TubePairDynamics::place_multipliers() {
+  const std::vector<ContactPoint>& cp = pair_.contacts();
+  if (multiplier_.size() != cp.size()) {
+    multiplier_.assign(cp.size(), 0.0);
+    has_multiplier_.assign(cp.size(), 0);
+  }
+  const double kappa = options_.dual_band, eps = pair_.options().eps_N;
+  for (const ContactPoint& p : cp) {
+    const auto i = static_cast<std::size_t>(p.index);
+    // A point without a multiplier of the iteration's keeps the pair's local one.
+    if (!has_multiplier_[i]) multiplier_[i] = p.lambda;
+    has_multiplier_[i] = p.found ? 1 : 0;
+    if (p.found && p.gap > 0.0) {
+      const double barrier = p.taper * eps / p.gap;
+      multiplier_[i] = std::clamp(multiplier_[i], barrier / kappa, barrier * kappa);
+    }
+  }
+  pair_.set_multipliers(multiplier_);
 }
 
 bool TubePairDynamics::predict(const Snapshot& start, double t_previous, const Vector& du_previous,
@@ -214,6 +272,11 @@ bool TubePairDynamics::evaluate(bool with_tangent) {
     return false;
   }
   if (pair_.options().law != ContactLaw::constraint_function) return true;
+  if (primal_dual()) {
+    place_multipliers();
+    base_current_ = true;
+    return true;
+  }
   for (const ContactPoint& p : pair_.contacts())
     if (p.found && !(p.gap > 0.0)) {
       std::ostringstream s;
@@ -243,7 +306,17 @@ bool TubePairDynamics::evaluate(bool with_tangent) {
 
 void TubePairDynamics::internal_force(const Vector& f) const {
   pair_.internal_force(f);
-  pair_.rows().add_force(-1.0, f);  // f -= sum_i lambda_i G_i^T
+  // f -= sum_i lambda_i G_i^T, the multiplier the condensed Newton system balances.
+  pair_.rows().add_force(
+      -1.0, f, primal_dual() ? ContactRows::Multiplier::condensed : ContactRows::Multiplier::state);
+}
+
+double TubePairDynamics::constraint_residual() const {
+  if (!primal_dual()) return 0.0;
+  if (mismatch_.size() != dofs()) mismatch_ = Vector("pair_dynamics::mismatch", dofs());
+  solvers::blas::fill(0.0, mismatch_);
+  pair_.rows().add_force(1.0, mismatch_, ContactRows::Multiplier::mismatch);
+  return solvers::blas::norm2(mismatch_);
 }
 
 void TubePairDynamics::external_force(double t, const Vector& r) const {

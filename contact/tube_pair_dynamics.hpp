@@ -17,6 +17,25 @@
 /// admissible_step() keeps every open gap at least keep_fraction of itself in the
 /// linearisation (TubePairSystem::max_step), for each Newton correction and each sub-step's guess.
 ///
+/// **Primal-dual iteration** (ContactIteration::primal_dual). Newton on the condensed barrier
+/// converges slowly from the wall's side: an iterate that brings a node to a fraction f of the
+/// gap its law wants raises eps_N / g and its stiffness by 1 / f and 1 / f^2, and each later
+/// correction only doubles the gap (g' = 2 g - F g^2 / eps_N for r = eps_N / g - F), so a node
+/// driven to 1e-9 of a 1e-5 mm gap needs a dozen iterations back, during which it dominates the
+/// correction. Primal-dual interior-point methods keep the multipliers as iterates instead (see
+/// Nocedal & Wright, Numerical Optimization, 2nd ed., ch. 19): the balance is that of the
+/// condensed Newton system (f_c = sum_i lambda^_i G_i^T, lambda^ = lambda - w / w_lambda,
+/// TubePairSystem's file comment), each correction moves the multipliers by the same fraction
+/// of their linearised increment dlambda_i = -(w_i + w_g,i G_i du) / w_lambda,i
+/// (follow_correction; clipped at 0, where the law reduces to the barrier's), and w(g_i,
+/// lambda_i) = 0 holds only at convergence: constraint_residual() = ||sum_i (lambda^_i -
+/// lambda_i) G_i^T|| joins Newton's measure. An overshoot then raises the force along the
+/// constraint's tangent, not by 1 / f, and the next correction puts the gap back to eps_N /
+/// lambda in one step, w being nearly linear in g there. Configurations with g_i <= 0 are
+/// evaluated, not rejected (w is defined for every g); the admissible step still keeps the open
+/// gaps in the linearisation. A point that gains a contact point starts at the pair's local
+/// multiplier.
+///
 /// **Dissipation** (damping_force; has_damping() when any coefficient is > 0). Per contactor node
 /// i with a contact point, the relative velocity of the contact point v = B_i u_dot
 /// (ContactPoint::weight / arm_alpha / arm_beta: the contactor's offset point minus the target
@@ -66,6 +85,12 @@ struct ContactChanges {
   int first_unprojected = -1;
 };
 
+/// How Newton treats the contact multipliers (the file comment).
+enum class ContactIteration {
+  barrier,     ///< lambda_i = eps_N / g_i at every iterate (the condensed barrier)
+  primal_dual  ///< lambda_i an iterate of its own, on the constraint's linearisation
+};
+
 struct ContactDissipationOptions {
   /// c_N, c_T: eq. (14)'s coefficients per unit contact area [N s / mm^3], >= 0; contactor
   /// node i gets C = c A_i, A_i its tributary area (ContactSurface::tributary_area), so that the
@@ -77,6 +102,15 @@ struct ContactDissipationOptions {
   double friction_velocity = 1e-3;  ///< eps_T [mm/s], > 0
   /// admissible_step: the fraction of each open gap a step must keep, in [0, 1).
   double keep_fraction = 0.01;
+  ContactIteration iteration = ContactIteration::barrier;
+  /// primal_dual: each multiplier is kept within [eps_N / (kappa g), kappa eps_N / g] of the
+  /// barrier's at its gap (the safeguard of Waechter & Biegler, Math. Program. 106 (2006)
+  /// 25-57, eq. (16)), so that a gap closing at a small multiplier still meets a barrier and an
+  /// overshoot's multiplier stays bounded; kappa >= 1 (1: the barrier's multipliers). Robot C
+  /// cut to 60 mm, 0 -> 60 deg in 2 deg steps: kappa 1e4 42 steps, 4 cuts, 839 Newton
+  /// iterations; 100: 263 iterations to 40 deg (1e4: cuts there); 10: 30 steps, no cut, 362; 3:
+  /// 346 (docs/robots.md).
+  double dual_band = 10.0;
 };
 
 class TubePairDynamics final : public dynamics::SecondOrderSystem {
@@ -110,6 +144,8 @@ class TubePairDynamics final : public dynamics::SecondOrderSystem {
   std::unique_ptr<Snapshot> save() const override;
   void restore(const Snapshot& s) override;
   void update(const Vector& du) override { pair_.update(du, 1.0); }
+  /// The configuration start (+) du, the primal-dual multipliers' previous iterate kept.
+  void set_increment(const Snapshot& start, const Vector& du) override;
   bool predict(const Snapshot& start, double t_previous, const Vector& du_previous, double t,
                const Vector& du) override;
   void set_time(double t) override;
@@ -121,6 +157,8 @@ class TubePairDynamics final : public dynamics::SecondOrderSystem {
   double strain_energy() const override { return energy_; }
   std::string rejection() const override { return rejection_; }
   double admissible_step(const Vector& delta) const override;
+  double constraint_residual() const override;
+  void follow_correction(const Vector& delta, double fraction) override;
   bool has_damping() const override;
   bool constant_damping() const override { return false; }
   void damping_force(const Vector& v, const Vector& d) override;
@@ -158,10 +196,21 @@ class TubePairDynamics final : public dynamics::SecondOrderSystem {
   };
   std::vector<AdmittedContact> last_admitted_;
   std::vector<ContactChanges> events_;
+  // The primal-dual iteration's multipliers per contact point (has_multiplier_: it had one at
+  // the last evaluate), and the correction being followed: the multipliers at its base (the
+  // last admitted evaluate) and their linearised increments.
+  std::vector<double> multiplier_;
+  std::vector<char> has_multiplier_;
+  std::vector<double> base_lambda_, step_lambda_;
+  bool base_current_ = false;  // the pair's contact points are the next correction's base
+  /// Hands the iterate's multipliers to the pair at the configuration just evaluated.
+  void place_multipliers();
+  bool primal_dual() const { return options_.iteration == ContactIteration::primal_dual; }
   void accept_contacts();
   Vector v_last_;  // the velocity of the last damping_force call
   // Work vectors of the two tubes' sizes (split / join).
   mutable Vector xo_, xi_, yo_, yi_;
+  mutable Vector mismatch_;  // constraint_residual's force
 };
 
 }  // namespace ctrfe::contact

@@ -251,6 +251,21 @@ void TubePairSystem::set_local_multipliers() {
   rows_stale_ = true;
 }
 
+void TubePairSystem::set_multipliers(const std::vector<double>& lambda) {
+  if (lambda.size() != contacts_.size())
+    throw std::invalid_argument(
+        "TubePairSystem::set_multipliers: " + std::to_string(lambda.size()) + " multipliers for " +
+        std::to_string(contacts_.size()) + " contact points");
+  for (std::size_t i = 0; i < contacts_.size(); ++i) {
+    ContactPoint& p = contacts_[i];
+    if (!p.found) continue;
+    lambda_[i] = std::max(0.0, lambda[i]);
+    p.lambda = lambda_[i];
+    p.cf = law_function(p);
+  }
+  rows_stale_ = true;
+}
+
 void TubePairSystem::residual(const Vector& f_ext, const Vector& r) const {
   Vector fc("pair::fc", dofs());
   internal_force(r);
@@ -557,6 +572,14 @@ double TubePairSystem::max_step(const Vector& du, double keep) const {
     if (dg < 0.0) step = std::min(step, (1.0 - keep) * p.gap / -dg);
   }
   return step;
+}
+
+void TubePairSystem::multiplier_increments(const Vector& du, std::vector<double>& dlambda) const {
+  dlambda.assign(contacts_.size(), 0.0);
+  for (const ContactPoint& p : contacts_)
+    if (p.found)
+      dlambda[static_cast<std::size_t>(p.index)] =
+          p.cf.predicted_multiplier(p.lambda, predicted_gap_change(p, du)) - p.lambda;
 }
 
 void TubePairSystem::update(const Vector& du, double step) {

@@ -192,6 +192,10 @@ class TubePairSystem {
   /// Sets every found node's multiplier to its local solution eps_N / g (where g > 0; penalty:
   /// k_p <-g>) and re-evaluates w.
   void set_local_multipliers();
+  /// Sets every found point's multiplier to lambda[p.index] (>= 0) and re-evaluates w there: a
+  /// caller that iterates the multipliers itself (TubePairDynamics' primal-dual iteration).
+  /// @throws std::invalid_argument if lambda does not have one entry per contact point
+  void set_multipliers(const std::vector<double>& lambda);
 
   /// The masked tangent: block diagonal of the shells' K plus the contact term (after
   /// evaluate(true)).
@@ -243,6 +247,10 @@ class TubePairSystem {
   /// dlambda_i = -(w_i + w_g,i G_i du) / w_lambda,i, clipped at 0, with G_i and w_i of the last
   /// update_contacts.
   void update(const Vector& du, double step = 1.0);
+  /// The condensed linearisation's multiplier increments for the correction du, per contact
+  /// point: dlambda_i = -(w_i + w_g,i G_i du) / w_lambda,i (0 where not found), with G_i and w_i
+  /// of the last update_contacts.
+  void multiplier_increments(const Vector& du, std::vector<double>& dlambda) const;
   /// The largest step in (0, 1] such that no open contact (g_i > 0) closes by more than the
   /// fraction (1 - keep) of its gap in the linearisation: g_i + step G_i du >= keep g_i (the
   /// fraction-to-the-boundary rule of interior-point methods; keep in [0, 1)).

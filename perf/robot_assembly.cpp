@@ -9,7 +9,8 @@
 ///                             [--symmetric] [--turn DEG
 ///                             [--turn-step DEG] [--profile]]
 ///                             [--dynamic [--damping C] [--friction MU] [--max-tip-turn DEG]
-///                             [--easy-iterations N] [--keep-fraction F] [--line-search]]
+///                             [--easy-iterations N] [--keep-fraction F] [--line-search]
+///                             [--primal-dual [--dual-band K]]]
 ///
 /// --dynamic actuates the assembled robot in time (apps/drivers/robot_actuation.hpp) on the
 /// scene's [actuation] sweep (set its range with --set actuation.to_deg=...) at
@@ -47,7 +48,8 @@ int main(int argc, char** argv) {
         "[--load-steps K] [--tolerance T] [--max-cuts C] [--geometric-stiffness] [--eps-n E] "
         "[--symmetric] [--fringe-band MM] [--closest-point] [--turn "
         "DEG [--turn-step DEG] [--profile]] [--dynamic [--damping C] [--friction MU] "
-        "[--max-tip-turn DEG] [--easy-iterations N] [--keep-fraction F] [--line-search]]\n");
+        "[--max-tip-turn DEG] [--easy-iterations N] [--keep-fraction F] [--line-search] "
+        "[--primal-dual [--dual-band K]]]\n");
     return 2;
   }
   std::vector<Override> overrides{{"scene.fidelity", "\"shell\""}};
@@ -83,6 +85,10 @@ int main(int argc, char** argv) {
       actuation.dissipation.keep_fraction = std::atof(argv[++i]);
     } else if (a == "--closest-point") {
       options.contact.projection.normal_field = false;
+    } else if (a == "--primal-dual") {
+      actuation.dissipation.iteration = contact::ContactIteration::primal_dual;
+    } else if (a == "--dual-band" && i + 1 < argc) {
+      actuation.dissipation.dual_band = std::atof(argv[++i]);
     } else if (a == "--line-search") {
       actuation.newton.line_search = true;
     } else if (a == "--symmetric") {

@@ -71,7 +71,11 @@ struct RobotActuationOptions {
   /// A step whose |d alpha(L) / d alpha_m| exceeds this is part of a snap (the quasi-static
   /// curve's steepest slope away from a fold is a few: robot C's kinematic curve 3.2 at 0 deg).
   double snap_slope = 10.0;
-  contact::ContactDissipationOptions dissipation;
+  /// The primal-dual iteration by default (contact/tube_pair_dynamics.hpp): Newton on the
+  /// condensed barrier drives the nodes at the overlap's ends into the bore and needs many cuts
+  /// and iterations to bring them back (docs/robots.md, "Towards the snap").
+  contact::ContactDissipationOptions dissipation{.iteration =
+                                                     contact::ContactIteration::primal_dual};
   /// Newton's absolute tolerance as a fraction of the robot's holding_force (the force scale of
   /// its bending, which the assembly's statics converged to the same fraction of). The
   /// integrator's relative test alone stalls: the forces in balance while the tubes barely move

@@ -4,6 +4,7 @@
 #include <Eigen/Sparse>
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <random>
 #include <stdexcept>
@@ -225,9 +226,27 @@ DampingResultant damping_resultant(const DampingResultantSpec& spec) {
   return r;
 }
 
+namespace {
+
+/// max_i |lambda_i - eps_N / g_i| / max_i lambda_i over the pair's found contact points.
+double contact_law_error(const TubePairSystem& pair) {
+  double worst = 0.0, largest = 0.0;
+  for (const ContactPoint& c : pair.contacts()) {
+    if (!c.found) continue;
+    largest = std::max(largest, c.lambda);
+    const MultiplierSolve m = solve_multiplier(c.gap, c.taper * pair.options().eps_N);
+    worst = std::max(
+        worst, m.valid ? std::abs(c.lambda - m.lambda) : std::numeric_limits<double>::infinity());
+  }
+  return largest > 0.0 ? worst / largest : 0.0;
+}
+
+}  // namespace
+
 CollisionResult free_collision(const CollisionSpec& spec) {
   ContactDissipationOptions d;
   d.damping_normal = d.damping_tangential = spec.damping;
+  d.iteration = spec.iteration;
   DynamicPair p(straight_pair_meshes(spec.clearance, spec.shift, spec.n_circ), false,
                 contact_options(spec.eps_N), d);
   const std::size_t n = p.system.dofs();
@@ -264,6 +283,7 @@ CollisionResult free_collision(const CollisionSpec& spec) {
     if (rec.step == 0) c.energy0 = e;
     c.energy_end = e;
     c.damping_work = rec.damping_work;
+    c.law_error = std::max(c.law_error, contact_law_error(p.pair));
   };
   ti.initialize(0.0, v);
   c.momentum0 = P0.norm();
@@ -275,6 +295,8 @@ DragResult drag_against_friction(const DragSpec& spec) {
   ContactDissipationOptions d;
   d.friction = spec.friction;
   d.friction_velocity = spec.friction_velocity;
+  d.iteration = spec.iteration;
+  d.iteration = spec.iteration;
   DynamicPair p(straight_pair_meshes(spec.clearance, spec.shift, spec.n_circ), true,
                 contact_options(1e-5), d);
   press(p, spec.force);
@@ -325,6 +347,7 @@ DragResult drag_against_friction(const DragSpec& spec) {
                       ? p.pair.contacts()[static_cast<std::size_t>(ch.max_lost_index)].node
                       : -1;
     s.unprojected = ch.unprojected;
+    r.law_error = std::max(r.law_error, contact_law_error(p.pair));
     r.sliding.push_back(s);
   };
   ti.initialize(0.0);

@@ -10,6 +10,7 @@
 #include <Eigen/Core>
 #include <vector>
 
+#include "contact/tube_pair_dynamics.hpp"
 #include "core/dynamics/time_integrator.hpp"
 
 namespace ctrfe::verification {
@@ -76,6 +77,7 @@ struct CollisionSpec {
   double damping = 0.0;            ///< c_N = c_T [N s/mm^3]
   double eps_N = 1e-8;             ///< [N mm]
   double dt = 1e-5, t_end = 4e-4;  ///< [s]
+  contact::ContactIteration iteration = contact::ContactIteration::barrier;
 };
 struct CollisionResult {
   double momentum0 = 0.0;                  ///< |P0| [t mm/s]
@@ -84,6 +86,9 @@ struct CollisionResult {
   double relative_velocity_end = 0.0;      ///< x velocity of the inner's centre minus the outer's
   double energy0 = 0.0, energy_end = 0.0;  ///< KE + U + the barrier's [N mm]
   double damping_work = 0.0;
+  /// Over the accepted steps: max_i |lambda_i - eps_N / g_i| (the contact law's residual at
+  /// each found point) relative to the step's largest multiplier (0 where none carries force).
+  double law_error = 0.0;
   dynamics::DynamicReport report;
 };
 CollisionResult free_collision(const CollisionSpec& spec);
@@ -98,6 +103,7 @@ struct DragSpec {
   double t_start = 0.05, t_end = 0.25;  ///< [s]
   double friction = 0.2, friction_velocity = 1e-3;
   double dt = 0.01;
+  contact::ContactIteration iteration = contact::ContactIteration::barrier;
 };
 struct DragSample {
   double time = 0.0;
@@ -117,6 +123,7 @@ struct DragResult {
   double bore_end = 0.0;            ///< z of the outer tube's distal end [mm]
   double tip_start = 0.0;           ///< z of the inner tube's distal ring at rest [mm]
   double min_gap_end = 0.0;
+  double law_error = 0.0;  ///< as CollisionResult's
   dynamics::DynamicReport report;
 };
 DragResult drag_against_friction(const DragSpec& spec);

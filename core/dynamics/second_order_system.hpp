@@ -128,6 +128,21 @@ class SecondOrderSystem {
   /// scaled alike (delta: the guess minus the previous stage's increment, whose configuration
   /// the system evaluated last). 1 by default.
   virtual double admissible_step(const Vector& /*delta*/) const { return 1.0; }
+  /// How far the system's own equations beside the balance are from holding at the last
+  /// evaluate, as a force in the units of internal_force (2-norm over the DOFs): a system that
+  /// iterates multipliers with the configuration (contact by a primal-dual iteration, whose
+  /// multipliers and gaps satisfy their law only at convergence) reports the force by which the
+  /// multipliers miss it. A sub-step has converged only when this is within Newton's tolerance
+  /// too. 0 by default.
+  virtual double constraint_residual() const { return 0.0; }
+  /// Newton's iterate now holds `fraction` (in [0, 1]) of the correction delta from the
+  /// configuration of the last evaluate the system admitted: after a correction's step, after
+  /// a retreat from a rejected one (the same delta, a smaller fraction), and for a sub-step's
+  /// guess (delta as for admissible_step). Called before the set_increment that places the
+  /// iterate. A system with unknowns of its own beside the configuration (a primal-dual
+  /// contact's multipliers) moves them along their own linearised correction by the same
+  /// fraction. Nothing by default.
+  virtual void follow_correction(const Vector& /*delta*/, double /*fraction*/) {}
 
   /// Whether the system has its own damping operator C (apply/assemble/block_diagonal of
   /// Operator::damping are called only then).
@@ -141,9 +156,7 @@ class SecondOrderSystem {
   /// viscous force; a system whose force is nonlinear in v (regularised Coulomb friction)
   /// overrides it, and its Operator::damping is then the tangent dd/dv at the configuration and
   /// the v of the last call (which the integrator makes just before asking for the tangent).
-  virtual void damping_force(const Vector& v, const Vector& d) {
-    apply(Operator::damping, v, d);
-  }
+  virtual void damping_force(const Vector& v, const Vector& d) { apply(Operator::damping, v, d); }
   /// Whether M is independent of the configuration (then the integrator assembles it once).
   virtual bool constant_mass() const { return true; }
   /// y = op x (unmasked), at the current configuration; x and y distinct, n values each.

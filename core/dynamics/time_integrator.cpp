@@ -337,12 +337,18 @@ class TimeIntegrator::SubStepProblem final : public solvers::NewtonProblem {
         known_scale_(known_scale) {}
 
   bool evaluate(solvers::NewtonMeasure& m) override {
-    return residual(w_.du, true, m.norm, m.scale);
+    if (!residual(w_.du, true, m.norm, m.scale)) return false;
+    m.constraint = in_.system_.constraint_residual();
+    m.norm = std::hypot(m.norm, m.constraint);
+    return true;
   }
   std::string rejection() const override { return in_.system_.rejection(); }
   bool converged(const solvers::NewtonMeasure& m) override {
     const bool stalled = m.norm <= nw_.floor_tolerance * m.scale && m.norm > 0.5 * previous_norm_;
     previous_norm_ = m.norm;
+    // A small correction or a stall says nothing of the system's own equations (their
+    // unknowns are not in the correction): those must hold to the tolerance in any case.
+    if (m.constraint > nw_.tolerance * m.scale + nw_.absolute_tolerance) return false;
     return m.norm <= nw_.tolerance * m.scale + nw_.absolute_tolerance ||
            last_correction_ <= nw_.increment_tolerance * masked_norm(w_.du, in_.free_) || stalled;
   }
@@ -366,15 +372,21 @@ class TimeIntegrator::SubStepProblem final : public solvers::NewtonProblem {
   }
   bool acceptable(double /*step*/, const solvers::NewtonMeasure& m) override {
     double tn = 0.0, ts = 0.0;
-    return residual(w_.du_trial, false, tn, ts) && std::isfinite(tn) && tn < m.norm;
+    if (!residual(w_.du_trial, false, tn, ts)) return false;
+    tn = std::hypot(tn, in_.system_.constraint_residual());
+    return std::isfinite(tn) && tn < m.norm;
   }
   void commit(double step) override {
     blas::axpy<>(step, w_.delta, w_.du);
     last_correction_ = step * masked_norm(w_.delta, in_.free_);
+    held_ = step;
+    in_.system_.follow_correction(w_.delta, held_);
   }
   void retreat(double step) override {
     blas::axpy<>(-step, w_.delta, w_.du);
     last_correction_ = step * masked_norm(w_.delta, in_.free_);
+    held_ = std::max(0.0, held_ - step);
+    in_.system_.follow_correction(w_.delta, held_);
   }
   double guess_fraction() const override { return w_.guess_fraction; }
 
@@ -445,6 +457,7 @@ class TimeIntegrator::SubStepProblem final : public solvers::NewtonProblem {
   double w_a_, w_an_, w_n_, known_scale_;
   double last_correction_ = std::numeric_limits<double>::infinity();
   double previous_norm_ = std::numeric_limits<double>::infinity();
+  double held_ = w_.guess_fraction;  // the fraction of delta the iterate holds
 };
 
 bool TimeIntegrator::solve_substep(int k, double h, Attempt& w) {
@@ -487,6 +500,7 @@ bool TimeIntegrator::solve_substep(int k, double h, Attempt& w) {
       blas::axpy<>(admissible, w.delta, w.du);
     }
     w.guess_fraction = masked_norm(w.delta, free_) > 0.0 ? admissible : 0.0;
+    system_.follow_correction(w.delta, w.guess_fraction);
   }
 
   SubStepProblem problem(*this, w, t_k, c, w_a, w_an, w_n, known_scale);

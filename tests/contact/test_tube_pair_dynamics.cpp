@@ -13,6 +13,8 @@
 #include <cmath>
 #include <cstdio>
 #include <numbers>
+#include <string>
+#include <vector>
 
 #include "apps/verification/tube_pair_dynamic_cases.hpp"
 
@@ -60,12 +62,25 @@ TEST(TubePairDynamics, DissipationIsEquation14PlusCoulombAtAPrescribedVelocity) 
   EXPECT_LE(r.stiffness_block_error, 1e-12);
 }
 
+// The contact law's residual at convergence, max_i |lambda_i - eps_N / g_i| relative to the
+// largest multiplier (CollisionResult::law_error): the primal-dual iteration converges only when
+// ||sum_i (lambda^_i - lambda_i) G_i^T|| is within Newton's tolerance (1e-8 and 1e-9 of the force
+// scale here), and the scale (membrane and inertia forces) is within 1e4 of the largest
+// multiplier in these set-ups. The barrier iteration satisfies the law at every iterate (0).
+constexpr double kLawError = 1e-4;
+
+std::string iteration_name(const ::testing::TestParamInfo<ContactIteration>& p) {
+  return p.param == ContactIteration::barrier ? "Barrier" : "PrimalDual";
+}
+
 void print(const CollisionSpec& spec, const CollisionResult& c) {
   std::printf(
       "  v0 %.0f mm/s, c %.0e N s/mm^3: momentum error %.2e, min gap %.3e mm, relative velocity "
-      "after %.3f v0, energy %.4e -> %.4e N mm (damping work %.4e), cuts %ld, Newton %ld\n",
+      "after %.6f v0, energy %.4e -> %.4e N mm (damping work %.4e), law error %.2e, cuts %ld, "
+      "Newton %ld\n",
       spec.v0, spec.damping, c.max_momentum_error, c.min_gap, c.relative_velocity_end / spec.v0,
-      c.energy0, c.energy_end, c.damping_work, c.report.cuts, c.report.newton_iterations);
+      c.energy0, c.energy_end, c.damping_work, c.law_error, c.report.cuts,
+      c.report.newton_iterations);
 }
 
 // Contact damping per unit area: the resultant of eq. (14) over an inner tube sliding at V
@@ -105,23 +120,41 @@ TEST(TubePairDynamics, ContactDampingIsAForcePerUnitAreaOnEveryMesh) {
 // velocity afterwards below 0.05 v0 (measured 1e-3), and the energy (KE + U + the barrier's) lost
 // equals the damping's work to 1 % (measured 2e-4: the soft encounter excites little that the
 // scheme would dissipate itself).
+// Both of TubePairDynamics' iterations solve the same equations (the condensed barrier; the
+// primal-dual one, whose multipliers satisfy the law only at convergence): each run passes the
+// checks above; the primal-dual one satisfies the contact law at every accepted step to kLawError
+// (below); and both give the same collision: each step stops within Newton's tolerance (1e-8 of
+// the force scale) of the same discrete solution, so over the 40 steps the relative velocity
+// after agrees to far below the 1e-4 v0 asserted (measured: identical to 1e-6 v0).
 TEST(TubePairDynamics, FreeCollisionConservesMomentumAndDampingMakesItInelastic) {
   CollisionSpec spec;
-  const CollisionResult elastic = free_collision(spec);
-  print(spec, elastic);
-  spec.damping = 1e-4;
-  const CollisionResult damped = free_collision(spec);
-  print(spec, damped);
   const double v0 = spec.v0;
-  for (const CollisionResult* c : {&elastic, &damped}) {
-    EXPECT_TRUE(c->report.completed) << c->report.message;
-    EXPECT_LE(c->max_momentum_error, 1e-10);
-    EXPECT_GT(c->min_gap, 0.0);
+  std::vector<CollisionResult> elastic, damped;
+  for (ContactIteration iteration : {ContactIteration::barrier, ContactIteration::primal_dual}) {
+    spec.iteration = iteration;
+    spec.damping = 0.0;
+    elastic.push_back(free_collision(spec));
+    print(spec, elastic.back());
+    spec.damping = 1e-4;
+    damped.push_back(free_collision(spec));
+    print(spec, damped.back());
   }
-  EXPECT_LT(elastic.relative_velocity_end, -0.3 * v0);
-  EXPECT_LT(std::abs(damped.relative_velocity_end), 0.05 * v0);
-  EXPECT_GT(damped.damping_work, 0.0);
-  EXPECT_NEAR(damped.energy0 - damped.energy_end, damped.damping_work, 1e-2 * damped.damping_work);
+  for (const std::vector<CollisionResult>* runs : {&elastic, &damped})
+    for (const CollisionResult& c : *runs) {
+      EXPECT_TRUE(c.report.completed) << c.report.message;
+      EXPECT_LE(c.max_momentum_error, 1e-10);
+      EXPECT_GT(c.min_gap, 0.0);
+      EXPECT_LE(c.law_error, kLawError);
+    }
+  for (std::size_t k = 0; k < 2; ++k) {
+    EXPECT_LT(elastic[k].relative_velocity_end, -0.3 * v0);
+    EXPECT_LT(std::abs(damped[k].relative_velocity_end), 0.05 * v0);
+    EXPECT_GT(damped[k].damping_work, 0.0);
+    EXPECT_NEAR(damped[k].energy0 - damped[k].energy_end, damped[k].damping_work,
+                1e-2 * damped[k].damping_work);
+  }
+  EXPECT_NEAR(elastic[1].relative_velocity_end, elastic[0].relative_velocity_end, 1e-4 * v0);
+  EXPECT_NEAR(damped[1].relative_velocity_end, damped[0].relative_velocity_end, 1e-4 * v0);
 }
 
 // 3. Coulomb sliding. The inner tube, pressed against the bore by a lateral dead load F = 2 N at
@@ -134,9 +167,13 @@ TEST(TubePairDynamics, FreeCollisionConservesMomentumAndDampingMakesItInelastic)
 // (constant velocity: ~0). Asserted: R_z / (mu N) within 1 % of 1 at every step after the start
 // (the frictionless share 0.7 % of mu N; the regularisation's 1 - |v_T| / q = 5e-7), and
 // R_z - (friction's axial total, from the contact points) within 3e-3 N (the normal forces'
-// axial share, ~2e-3 N). Penetration none (the constraint function's g > 0).
-TEST(TubePairDynamics, DraggedInnerTubeFeelsMuTimesTheNormalForce) {
-  const DragSpec spec;
+// axial share, ~2e-3 N). Penetration none (the constraint function's g > 0). For both
+// iterations, the primal-dual one's contact law to kLawError.
+class DraggedInnerTube : public ::testing::TestWithParam<ContactIteration> {};
+
+TEST_P(DraggedInnerTube, FeelsMuTimesTheNormalForce) {
+  DragSpec spec;
+  spec.iteration = GetParam();
   const DragResult r = drag_against_friction(spec);
   ASSERT_TRUE(r.report.completed) << r.report.message;
   double worst_ratio = 0.0, worst_balance = 0.0;
@@ -156,7 +193,14 @@ TEST(TubePairDynamics, DraggedInnerTubeFeelsMuTimesTheNormalForce) {
   EXPECT_LE(worst_ratio, 1e-2);
   EXPECT_LE(worst_balance, 3e-3);
   EXPECT_GT(r.min_gap_end, 0.0);
+  std::printf("  law error %.2e\n", r.law_error);
+  EXPECT_LE(r.law_error, kLawError);
 }
+
+INSTANTIATE_TEST_SUITE_P(TubePairDynamics, DraggedInnerTube,
+                         ::testing::Values(ContactIteration::barrier,
+                                           ContactIteration::primal_dual),
+                         iteration_name);
 
 // 4. A bad state reported, not passed in silence: the inner tube of test 3 (frictionless here)
 // dragged out at 5 mm/s until its distal ring, which carries the largest contact forces (the
