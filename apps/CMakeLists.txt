@@ -6,6 +6,7 @@ add_executable(ctrfe
   run_command.cpp
   plot_command.cpp
   verify_command.cpp
+  robot_checkpoint.cpp
   shell_checkpoint.cpp
   exit_status.cpp
   interrupt.cpp

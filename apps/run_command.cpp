@@ -20,6 +20,7 @@
 #include "apps/exit_status.hpp"
 #include "apps/interrupt.hpp"
 #include "apps/json_text.hpp"
+#include "apps/robot_checkpoint.hpp"
 #include "apps/shell_checkpoint.hpp"
 #include "core/exec/execution_space.hpp"
 #include "core/exec/profiling.hpp"
@@ -136,8 +137,7 @@ RunOutputs plan_outputs(const RunOptions& o, const Scene& scene) {
   if (o.plot)
     out.png = own_path ? std::filesystem::path(o.out).replace_extension(".png").string()
                        : scene.output.plot;
-  if (scene.fidelity == Fidelity::shell && !is_robot(scene))
-    out.checkpoint = checkpoint_path(out.results);
+  if (scene.fidelity == Fidelity::shell) out.checkpoint = checkpoint_path(out.results);
   if (is_robot(scene))
     out.surfaces = std::filesystem::path(out.results).replace_extension(".surfaces.xdmf").string();
 
@@ -183,6 +183,67 @@ void refuse_shell_only_options(const RunOptions& o, const Scene& scene) {
                                  " (a kinematic run is short and keeps no checkpoint)");
 }
 
+/// The checkpoint --resume goes on from, read, and checked to be this scene's.
+template <class Checkpoint>
+Checkpoint checkpoint_to_resume(const RunOptions& o, const Scene& scene,
+                                const std::string& checkpoint,
+                                Checkpoint (*load)(const std::string&)) {
+  if (!std::filesystem::exists(checkpoint))
+    throw UsageError("--resume", "no checkpoint " + checkpoint + " for " + o.scene_path +
+                                     " (a shell run writes one every --checkpoint-every "
+                                     "seconds and where it stops early)");
+  Checkpoint from;
+  try {
+    from = load(checkpoint);
+  } catch (const InputFileError&) {
+    throw;
+  } catch (const std::exception& e) {
+    throw InputFileError(checkpoint, std::string("--resume: ") + e.what());
+  }
+  if (from.scene_text != scene.resolved_text)
+    throw UsageError("--resume", checkpoint +
+                                     " is a checkpoint of another scene (or other "
+                                     "--set overrides) than " +
+                                     o.scene_path);
+  return from;
+}
+
+/// Writes a checkpoint after the check that its partial results are finite.
+template <class Checkpoint>
+void save_checked(const std::string& path, const Checkpoint& c, double time,
+                  void (*save)(const std::string&, const Checkpoint&)) {
+  if (const auto where = first_non_finite(c.partial))
+    throw ModelFailure("the run produced a non-finite value at " + *where + " (t " +
+                       std::to_string(time) + " s); no checkpoint written");
+  save(path, c);
+  std::fprintf(stderr, "[shell] checkpoint at t %.4f s: %s\n", time, path.c_str());
+}
+
+/// What a run that stopped early (--stop-after, or a signal) says: where, and its checkpoint.
+void report_stopped(const RunOptions& o, const Scene& scene, const RunResult& partial,
+                    const std::string& checkpoint) {
+  const std::string where =
+      "stopped after step " +
+      std::to_string(
+          partial.time_series.empty() ? 0 : long(partial.time_series.front().values.size()) - 1) +
+      "; checkpoint " + checkpoint + " (its partial results are readable); go on with --resume";
+  throw_if_interrupted(where.c_str());
+  std::printf("%s\n", where.c_str());
+  if (o.json)
+    std::printf(
+        "{\"fidelity\":\"shell\",\"scene\":%s,\"stopped\":true,\"steps\":%ld,"
+        "\"checkpoint\":%s}\n",
+        json_quoted(scene.name).c_str(), o.stop_after_steps, json_quoted(checkpoint).c_str());
+}
+
+/// A failed shell run's message: no results, and the last checkpoint if there is one.
+ModelFailure failed_run(const std::string& why, const std::string& checkpoint) {
+  std::string message = why + "; no results written";
+  if (!checkpoint.empty() && std::filesystem::exists(checkpoint))
+    message += "; the last checkpoint is " + checkpoint;
+  return ModelFailure(message);
+}
+
 /// The shell run with its progress, checkpoints and resume; nothing when it stopped early as
 /// --stop-after asked (its checkpoint written).
 std::optional<RunResult> run_shell_fidelity(const RunOptions& o, const Scene& scene,
@@ -194,31 +255,12 @@ std::optional<RunResult> run_shell_fidelity(const RunOptions& o, const Scene& sc
   // early (--stop-after, or a signal), so that --resume can go on from there.
   control.checkpoint_every_s = o.checkpoint_every_s > 0.0 ? o.checkpoint_every_s : 1e300;
   control.checkpoint = [&checkpoint](const drivers::ShellCheckpoint& c) {
-    if (const auto where = first_non_finite(c.partial))
-      throw ModelFailure("the run produced a non-finite value at " + *where + " (t " +
-                         std::to_string(c.time) + " s); no checkpoint written");
-    save_shell_checkpoint(checkpoint, c);
-    std::fprintf(stderr, "[shell] checkpoint at t %.4f s: %s\n", c.time, checkpoint.c_str());
+    save_checked(checkpoint, c, c.time, &save_shell_checkpoint);
   };
   control.cancelled = [] { return interrupt_signal() != 0; };
   drivers::ShellCheckpoint from;
   if (o.resume) {
-    if (!std::filesystem::exists(checkpoint))
-      throw UsageError("--resume", "no checkpoint " + checkpoint + " for " + o.scene_path +
-                                       " (a shell run writes one every --checkpoint-every "
-                                       "seconds and where it stops early)");
-    try {
-      from = load_shell_checkpoint(checkpoint);
-    } catch (const InputFileError&) {
-      throw;
-    } catch (const std::exception& e) {
-      throw InputFileError(checkpoint, std::string("--resume: ") + e.what());
-    }
-    if (from.scene_text != scene.resolved_text)
-      throw UsageError("--resume", checkpoint +
-                                       " is a checkpoint of another scene (or other "
-                                       "--set overrides) than " +
-                                       o.scene_path);
+    from = checkpoint_to_resume(o, scene, checkpoint, &load_shell_checkpoint);
     std::fprintf(stderr, "[shell] resuming from %s at t %.4f s (step %ld)\n", checkpoint.c_str(),
                  from.time, from.steps);
     control.resume = &from;
@@ -230,53 +272,62 @@ std::optional<RunResult> run_shell_fidelity(const RunOptions& o, const Scene& sc
   try {
     result = drivers::run_shell(scene, control);
   } catch (const drivers::ShellRunError& e) {
-    std::string message = std::string(e.what()) + "; no results written";
-    if (std::filesystem::exists(checkpoint)) message += "; the last checkpoint is " + checkpoint;
-    throw ModelFailure(message);
+    throw failed_run(e.what(), checkpoint);
   }
   if (stopped) {
-    const std::string where =
-        "stopped after step " +
-        std::to_string(
-            result.time_series.empty() ? 0 : long(result.time_series.front().values.size()) - 1) +
-        "; checkpoint " + checkpoint + " (its partial results are readable); go on with --resume";
-    throw_if_interrupted(where.c_str());
-    std::printf("%s\n", where.c_str());
-    if (o.json)
-      std::printf(
-          "{\"fidelity\":\"shell\",\"scene\":%s,\"stopped\":true,\"steps\":%ld,"
-          "\"checkpoint\":%s}\n",
-          json_quoted(scene.name).c_str(), o.stop_after_steps, json_quoted(checkpoint).c_str());
+    report_stopped(o, scene, result, checkpoint);
     return std::nullopt;
   }
   return result;
 }
 
-/// The robot's shell run with its progress: the phases, then the time steps.
-RunResult run_robot_fidelity(const Scene& scene) {
+/// The robot's shell run with its progress (the phases, then the time steps), checkpoints and
+/// resume as run_shell_fidelity's; nothing when it stopped early as --stop-after asked.
+std::optional<RunResult> run_robot_fidelity(const RunOptions& o, const Scene& scene,
+                                            const RunOutputs& out) {
+  const std::string& checkpoint = out.checkpoint;
   drivers::RobotRunControl control;
   control.phase = [](const std::string& what) {
     std::fprintf(stderr, "[shell] %s\n", what.c_str());
   };
   control.progress = ShellProgressPrinter{};
   control.cancelled = [] { return interrupt_signal() != 0; };
+  control.checkpoint_every_s = o.checkpoint_every_s > 0.0 ? o.checkpoint_every_s : 1e300;
+  control.checkpoint = [&checkpoint](const drivers::RobotCheckpoint& c) {
+    save_checked(checkpoint, c, c.actuation.time, &save_robot_checkpoint);
+  };
+  drivers::RobotCheckpoint from;
+  if (o.resume) {
+    from = checkpoint_to_resume(o, scene, checkpoint, &load_robot_checkpoint);
+    std::fprintf(stderr, "[shell] resuming from %s at t %.4f s (step %ld)\n", checkpoint.c_str(),
+                 from.actuation.time, from.actuation.history.back().step);
+    control.resume = &from;
+  }
+  bool stopped = false;
+  control.stop_after_steps = o.stop_after_steps;
+  control.stopped = &stopped;
+  RunResult result;
   try {
-    RunResult result = drivers::run_robot(scene, control);
-    // The kinematic curve of the same scene, to draw the loop over (milliseconds).
-    Scene kinematic = scene;
-    kinematic.fidelity = Fidelity::kinematic;
-    const RunResult k = drivers::run_kinematic(kinematic, [] { return interrupt_signal() != 0; });
-    if (!first_non_finite(k)) {
-      result.reference_fidelity = "kinematic";
-      result.reference_sweeps = k.sweeps;
-    }
-    return result;
+    result = drivers::run_robot(scene, control);
   } catch (const drivers::RobotRunCancelled& e) {
     throw_if_interrupted((std::string(e.what()) + "; nothing written").c_str());
     throw ModelFailure(std::string(e.what()) + "; nothing written");
   } catch (const drivers::ShellRunError& e) {
-    throw ModelFailure(std::string(e.what()) + "; no results written");
+    throw failed_run(e.what(), checkpoint);
   }
+  if (stopped) {
+    report_stopped(o, scene, result, checkpoint);
+    return std::nullopt;
+  }
+  // The kinematic curve of the same scene, to draw the loop over (milliseconds).
+  Scene kinematic = scene;
+  kinematic.fidelity = Fidelity::kinematic;
+  const RunResult k = drivers::run_kinematic(kinematic, [] { return interrupt_signal() != 0; });
+  if (!first_non_finite(k)) {
+    result.reference_fidelity = "kinematic";
+    result.reference_sweeps = k.sweeps;
+  }
+  return result;
 }
 
 }  // namespace
@@ -317,11 +368,6 @@ int run_command(const RunOptions& o) {
                      "scene has " +
                          std::to_string(scene.tubes.size()) + " tubes");
   refuse_shell_only_options(o, scene);
-  if (is_robot(scene))
-    if (const char* option = shell_only_option(o))
-      throw UsageError(option, o.scene_path +
-                                   " is a two-tube robot: its shell run keeps no checkpoint in "
-                                   "this version, so it cannot stop early or resume");
   const RunOutputs out = plan_outputs(o, scene);
   install_interrupt_handlers();
   exec::initialize(o.threads);
@@ -341,10 +387,9 @@ int run_command(const RunOptions& o) {
   RunResult result;
   {
     exec::profiling::ScopedRegion phase("solve");
-    if (is_robot(scene)) {
-      result = run_robot_fidelity(scene);
-    } else if (scene.fidelity == Fidelity::shell) {
-      std::optional<RunResult> finished = run_shell_fidelity(o, scene, out);
+    if (scene.fidelity == Fidelity::shell) {
+      std::optional<RunResult> finished =
+          is_robot(scene) ? run_robot_fidelity(o, scene, out) : run_shell_fidelity(o, scene, out);
       if (!finished) return exit_success;  // --stop-after: the checkpoint is written
       result = std::move(*finished);
     } else {

@@ -156,6 +156,17 @@ void TubePairDynamics::restore(const Snapshot& s) {
   base_current_ = true;  // the restored contact points are those evaluated there
 }
 
+void TubePairDynamics::set_contact_state(const ContactState& s) {
+  pair_.set_contact_history(s.pair);
+  if (s.multiplier.size() != s.has_multiplier.size() ||
+      (!s.multiplier.empty() && s.multiplier.size() != s.pair.lambda.size()))
+    throw std::invalid_argument(
+        "TubePairDynamics::set_contact_state: " + std::to_string(s.multiplier.size()) +
+        " iteration multipliers for " + std::to_string(s.pair.lambda.size()) + " contact points");
+  multiplier_ = s.multiplier;
+  has_multiplier_ = s.has_multiplier;
+}
+
 void TubePairDynamics::set_increment(const Snapshot& start, const Vector& du) {
   // The configuration is placed from the step's start; the multipliers are the iteration's own
   // (follow_correction), not the start's.

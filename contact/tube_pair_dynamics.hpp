@@ -133,6 +133,20 @@ class TubePairDynamics final : public dynamics::SecondOrderSystem {
   const ContactChanges& last_changes() const { return last_changes_; }
   /// Every accepted step's record that lost a contact point or has unprojected nodes, in order.
   const std::vector<ContactChanges>& contact_events() const { return events_; }
+  /// What a checkpoint keeps of the contact at an accepted state: the pair's multipliers and
+  /// contact history, and the primal-dual iteration's multipliers (so that a resumed run
+  /// evaluates that state as the uninterrupted one did).
+  struct ContactState {
+    TubePairSystem::ContactHistory pair;
+    std::vector<double> multiplier;
+    std::vector<char> has_multiplier;
+  };
+  ContactState contact_state() const {
+    return {pair_.contact_history(), multiplier_, has_multiplier_};
+  }
+  /// Before the first evaluate of a resumed run, the shells' states restored.
+  /// @throws std::invalid_argument if the sizes are not the pair's
+  void set_contact_state(const ContactState& s);
   /// The barrier's stored energy -eps_N sum_i log(g_i / r_s) over the found nodes (r_s the
   /// search radius; 0 for the penalty law: (k_p / 2) sum <-g_i>^2), at the last evaluate.
   double contact_energy() const;

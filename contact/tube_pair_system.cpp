@@ -613,6 +613,15 @@ void TubePairSystem::restore(const State& s) {
   number_multipliers();
 }
 
+void TubePairSystem::set_contact_history(const ContactHistory& h) {
+  if (h.lambda.size() != lambda_.size() || h.had_contact.size() != had_contact_.size())
+    throw std::invalid_argument(
+        "TubePairSystem::set_contact_history: " + std::to_string(h.lambda.size()) +
+        " multipliers for " + std::to_string(lambda_.size()) + " contact points");
+  lambda_ = h.lambda;
+  had_contact_ = h.had_contact;
+}
+
 ContactSummary TubePairSystem::summary(double active_threshold) const {
   ContactSummary s;
   s.contactor_nodes = static_cast<int>(contacts_.size());

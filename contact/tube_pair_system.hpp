@@ -265,6 +265,16 @@ class TubePairSystem {
   };
   State save() const;
   void restore(const State& s);
+  /// The multipliers and which points had a contact point at the last update_contacts (per
+  /// contact point): with the shells' states, what a checkpoint keeps of the contact (the
+  /// contact points themselves follow at the next evaluate).
+  struct ContactHistory {
+    std::vector<double> lambda;
+    std::vector<char> had_contact;
+  };
+  ContactHistory contact_history() const { return {lambda_, had_contact_}; }
+  /// @throws std::invalid_argument if the sizes are not one per contact point
+  void set_contact_history(const ContactHistory& h);
 
   /// One per contactor node, valid after update_contacts: the inner tube's nodes (index = node),
   /// then, if symmetric, the outer tube's (index = inner nodes + node).

@@ -120,10 +120,33 @@ ActuationReport actuate_robot(AssembledRobot& r, const RobotActuationOptions& o)
 
   const auto wall_start = std::chrono::steady_clock::now();
   dynamics::Vector f("f", system.dofs());
-  const double start = distal_relative_angle(r);
-  double accepted_raw = start, unwrapped = 0.0, input_work = 0.0;
-  std::size_t leg = 0;
+  const ActuationResume* from = o.resume;
   ActuationReport rep;
+  if (from) {
+    if (from->history.empty() || from->leg >= legs.size())
+      throw std::invalid_argument("actuate_robot: the resumed state has no steps, or leg " +
+                                  std::to_string(from->leg) + " of " + std::to_string(legs.size()));
+    if (from->velocity.size() != system.dofs() || from->acceleration.size() != system.dofs())
+      throw std::invalid_argument("actuate_robot: the resumed state is of another mesh (" +
+                                  std::to_string(from->velocity.size()) + " DOFs, not " +
+                                  std::to_string(system.dofs()) + ")");
+    r.outer->restore(from->outer);
+    r.inner->restore(from->inner);
+    system.set_contact_state(from->contact);
+    rep.steps = from->history;
+    for (ActuationStep& h : rep.steps) {
+      if (h.leg >= legs.size())
+        throw std::invalid_argument("actuate_robot: a resumed step names leg " +
+                                    std::to_string(h.leg));
+      h.direction = legs[h.leg].direction;
+    }
+  }
+  double accepted_raw = distal_relative_angle(r), unwrapped = from ? from->unwrapped : 0.0;
+  double input_work = from ? from->history.back().input_work : 0.0;
+  std::size_t leg = from ? from->leg : 0;
+  const long step_offset = from ? from->history.back().step : 0;
+  const double end_time = legs.back().t1;
+
   ti.accept_step = [&](double) {
     const double turn = std::remainder(distal_relative_angle(r) - accepted_raw, 2 * pi);
     return std::abs(turn) <= o.max_tip_turn_deg * kDeg;
@@ -133,9 +156,10 @@ ActuationReport actuate_robot(AssembledRobot& r, const RobotActuationOptions& o)
     unwrapped += std::remainder(raw - accepted_raw, 2 * pi);
     accepted_raw = raw;
     ActuationStep s;
-    s.step = rec.step;
+    s.step = rec.step + step_offset;
     s.time = rec.time;
     s.dt = rec.dt;
+    s.leg = leg;
     s.direction = legs[leg].direction;
     s.alpha_m_deg = motor_angle_at(legs, rec.time);
     s.alpha_L_deg = a0 + unwrapped / kDeg;
@@ -162,8 +186,34 @@ ActuationReport actuate_robot(AssembledRobot& r, const RobotActuationOptions& o)
         std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
     rep.steps.push_back(s);
     if (o.on_step) o.on_step(s);
+    if (o.checkpoint && o.checkpoint_due && rec.time < end_time - 1e-12 && o.checkpoint_due(s)) {
+      ActuationResume here;
+      here.time = rec.time;
+      here.leg = leg;
+      here.unwrapped = unwrapped;
+      here.history = rep.steps;
+      here.outer = r.outer->save();
+      here.inner = r.inner->save();
+      const dynamics::Vector &v = ti.velocity(), &a = ti.acceleration();
+      here.velocity.assign(v.data(), v.data() + v.size());
+      here.acceleration.assign(a.data(), a.data() + a.size());
+      here.contact = system.contact_state();
+      o.checkpoint(here);
+    }
   };
-  ti.initialize(legs.front().t0);
+  if (from) {
+    dynamics::Vector v("v", system.dofs()), a("a", system.dofs());
+    for (std::size_t i = 0; i < system.dofs(); ++i) {
+      v(i) = from->velocity[i];
+      a(i) = from->acceleration[i];
+    }
+    // Initialize records the resumed state again, history's last step: not into the steps.
+    const auto on_step = std::move(ti.on_step);
+    ti.initialize(from->time, v, a);
+    ti.on_step = on_step;
+  } else {
+    ti.initialize(legs.front().t0);
+  }
   for (; leg < legs.size(); ++leg) {
     const dynamics::DynamicReport d = ti.advance_to(legs[leg].t1);
     if (!d.completed) {

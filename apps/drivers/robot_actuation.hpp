@@ -36,6 +36,7 @@ namespace ctrfe::drivers {
 struct ActuationStep {
   long step = 0;  ///< 0: the assembled state
   double time = 0.0, dt = 0.0;
+  std::size_t leg = 0;       ///< the leg's index in the schedule
   std::string direction;     ///< the leg's
   double alpha_m_deg = 0.0;  ///< the motor angle (from assembly)
   double alpha_L_deg = 0.0;  ///< the relative twist at the distal end, unwrapped, 0 at assembly
@@ -61,6 +62,23 @@ struct TipSnap {
   double alpha_m_deg = 0.0;         ///< the motor angle at the event's end
   double alpha_L_before_deg = 0.0;  ///< alpha(L) before the event (consecutive steps whose
   double alpha_L_after_deg = 0.0;   ///< slope d alpha(L) / d alpha_m exceeded snap_slope) and after
+};
+
+/// An accepted state to go on from (a checkpoint's: robot_run.hpp): the time schemes are
+/// one-step methods, so the configuration, the rates and the contact's multipliers at t_n
+/// determine the rest, and a resumed run repeats the uninterrupted one (to the bit when no step
+/// was cut before: the step size restarts at nominal).
+struct ActuationResume {
+  double time = 0.0;
+  std::size_t leg = 0;     ///< the leg being run
+  double unwrapped = 0.0;  ///< alpha(L) since assembly, unwrapped [rad]
+  /// The accepted steps so far, the assembled state's first. Of each only step, time, dt, leg,
+  /// the angles, motor_torque and input_work are used (the snaps and the input work's trapezoid
+  /// go on from them); the direction is the leg's.
+  std::vector<ActuationStep> history;
+  kernels::ShellSystem::State outer, inner;
+  std::vector<double> velocity, acceleration;  ///< the pair's DOFs (TubePairDynamics)
+  contact::TubePairDynamics::ContactState contact;
 };
 
 struct RobotActuationOptions {
@@ -94,6 +112,12 @@ struct RobotActuationOptions {
   dynamics::RayleighDamping rayleigh;                 ///< on top of the contact's dissipation
   std::string mass = "lumped";                        ///< "lumped" | "consistent"
   std::function<void(const ActuationStep&)> on_step;  ///< after every accepted step
+  /// After on_step: true asks for the state to go on from, which checkpoint() then receives
+  /// (it may throw to leave the run there). Never asked after the last step.
+  std::function<bool(const ActuationStep&)> checkpoint_due;
+  std::function<void(const ActuationResume&)> checkpoint;
+  /// Go on from this state (of the same robot, assembled as this run's) instead of the start.
+  const ActuationResume* resume = nullptr;
 };
 
 struct ActuationReport {

@@ -20,8 +20,10 @@ namespace {
 
 constexpr double kDeg = std::numbers::pi / 180.0;
 
-/// Thrown from the step callback to leave the integrator.
+/// Thrown from the step callbacks to leave the integrator: a cancel without a checkpoint
+/// (nothing kept), and a stop with one (the partial results returned).
 struct Cancel {};
+struct Stop {};
 
 /// Both tubes' current node positions, the outer tube's first.
 std::vector<std::array<double, 3>> positions(const AssembledRobot& r) {
@@ -70,6 +72,10 @@ RunResult run_robot(const Scene& scene, const RobotRunControl& control) {
   const auto say = [&](const std::string& s) {
     if (control.phase) control.phase(s);
   };
+  const RobotCheckpoint* resume = control.resume;
+  if (resume && resume->scene_text != scene.resolved_text)
+    throw std::invalid_argument(
+        "run_robot: the checkpoint is of another scene (or other --set overrides) than this run's");
 
   RobotAssemblyOptions assembly;
   assembly.contact.eps_N = scene.contact.barrier;
@@ -112,7 +118,7 @@ RunResult run_robot(const Scene& scene, const RobotRunControl& control) {
   o.rayleigh = {scene.shell.rayleigh_alpha, scene.shell.rayleigh_beta};
   o.mass = scene.shell.mass;
 
-  RunResult result;
+  RunResult result = resume ? resume->partial : RunResult{};
   result.fidelity = "shell";
   result.version = CTRFE_VERSION;
   result.threads = exec::concurrency();
@@ -120,11 +126,12 @@ RunResult run_robot(const Scene& scene, const RobotRunControl& control) {
   result.scene_text = scene.resolved_text;
   const double end_time = o.legs.back().t1;
   const long nominal_steps = long(std::llround(end_time / o.dt));
-  double last_backbone = -1e300;
+  double last_backbone = resume ? resume->last_backbone : -1e300;
   const std::vector<int>& distal = robot.inner_mesh.node_sets.at("distal");
   const kernels::TubeRings inner_rings = kernels::tube_rings(robot.inner_mesh);
   const int marker = robot.inner_mesh.node_sets.at("marker")[0];
-  result.surfaces = surface_mesh(robot);
+  if (!resume) result.surfaces = surface_mesh(robot);
+  const double wall_before = resume ? resume->partial.wall_s : 0.0;
   o.on_step = [&](const ActuationStep& s) {
     if (result.sweeps.empty() || result.sweeps.back().direction != s.direction) {
       const SweepResult none;
@@ -184,8 +191,26 @@ RunResult run_robot(const Scene& scene, const RobotRunControl& control) {
       p.elapsed_s = elapsed();
       control.progress(p);
     }
-    if (control.cancelled && s.time < end_time - 1e-12 && control.cancelled()) throw Cancel{};
   };
+  // Stops (--stop-after, a signal) and checkpoints between accepted steps.
+  bool stop = false;
+  double last_checkpoint = 0.0;
+  o.checkpoint_due = [&](const ActuationStep& s) {
+    const bool cancel = control.cancelled && control.cancelled();
+    if (cancel && !control.checkpoint) throw Cancel{};
+    stop = cancel || (control.stop_after_steps >= 0 && s.step >= control.stop_after_steps);
+    if (stop && !control.checkpoint) throw Stop{};
+    return control.checkpoint &&
+           (stop || elapsed() - last_checkpoint >= control.checkpoint_every_s);
+  };
+  o.checkpoint = [&](const ActuationResume& a) {
+    last_checkpoint = elapsed();
+    RobotCheckpoint ck{scene.resolved_text, a, last_backbone, result};
+    ck.partial.wall_s = elapsed() + wall_before;
+    control.checkpoint(ck);
+    if (stop) throw Stop{};
+  };
+  if (resume) o.resume = &resume->actuation;
   say("actuate: the inner base turned " + std::to_string(o.legs.size()) + " leg(s) at " +
       std::to_string(scene.shell.rate_deg_per_s) + " deg/s, " + std::to_string(nominal_steps) +
       " nominal steps of " + std::to_string(o.dt) + " s (the Bathe method unless shell.scheme)");
@@ -195,13 +220,17 @@ RunResult run_robot(const Scene& scene, const RobotRunControl& control) {
   } catch (const Cancel&) {
     throw RobotRunCancelled("the robot run was stopped at t = " +
                             std::to_string(result.time_series.front().values.back()) + " s");
+  } catch (const Stop&) {
+    if (control.stopped) *control.stopped = true;
+    result.wall_s = elapsed() + wall_before;
+    return result;
   }
   if (!rep.completed) throw ShellRunError(rep.message);
   for (const TipSnap& sn : rep.snaps)
     for (SweepResult& sw : result.sweeps)
       if (sw.direction == sn.direction)
         sw.snaps.push_back({sn.alpha_m_deg, sn.alpha_L_before_deg, sn.alpha_L_after_deg});
-  result.wall_s = elapsed();
+  result.wall_s = elapsed() + wall_before;
   return result;
 }
 

@@ -12,11 +12,22 @@
 #include <stdexcept>
 #include <string>
 
+#include "apps/drivers/robot_actuation.hpp"
 #include "apps/drivers/shell_run.hpp"
 #include "core/model/run_result.hpp"
 #include "core/model/scene.hpp"
 
 namespace ctrfe::drivers {
+
+/// What a robot run needs to go on from an accepted step of its actuation (the assembly is
+/// repeated on resume: it is deterministic and short beside the actuation), with the results
+/// gathered so far.
+struct RobotCheckpoint {
+  std::string scene_text;  ///< the resolved scene: a run resumes only its own checkpoint
+  ActuationResume actuation;
+  double last_backbone = 0.0;  ///< the motor angle of the last stored centreline
+  RunResult partial;
+};
 
 struct RobotRunControl {
   /// Called at the start of each phase ("straighten", "release", "actuate") with a line that
@@ -25,8 +36,19 @@ struct RobotRunControl {
   /// After every accepted time step of the actuation (Krylov iterations: 0, a direct solve).
   std::function<void(const ShellProgress&)> progress;
   /// Polled after every load step of the release and every accepted time step: true ends the
-  /// run with RobotRunCancelled.
+  /// run. In the release, or without `checkpoint`, with RobotRunCancelled; in the actuation
+  /// with a checkpoint there, as stop_after_steps does.
   std::function<bool()> cancelled;
+  /// Every checkpoint_every_s of wall time in the actuation (after the step that passes it),
+  /// and where the run stops early; never after the last step.
+  std::function<void(const RobotCheckpoint&)> checkpoint;
+  double checkpoint_every_s = 30.0;
+  /// Go on from here instead of the assembled state (its scene_text must be the scene's).
+  const RobotCheckpoint* resume = nullptr;
+  /// Stop after this many accepted time steps (from the actuation's start, resumed or not),
+  /// with a checkpoint there, and return the partial results; *stopped is then set. < 0: none.
+  long stop_after_steps = -1;
+  bool* stopped = nullptr;
 };
 
 /// The run ended before its end because control.cancelled said so; nothing of it is kept.

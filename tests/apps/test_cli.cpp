@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <iterator>
 #include <map>
 #include <sstream>
@@ -93,13 +94,6 @@ TEST_F(Cli, UnavailableFidelityIsABadInput) {
       run_ctrfe("run " + scene("robot_c") + " --fidelity rod --out " + (dir_ / "s.h5").string());
   EXPECT_EQ(o.status, 2) << o.out;
   EXPECT_NE(o.out.find("scene.fidelity"), std::string::npos) << o.out;
-  EXPECT_TRUE(fs::is_empty(dir_));
-  // A robot's shell run keeps no checkpoint yet: the options that need one are refused.
-  const Outcome two = run_ctrfe("run " + scene("robot_c") + " --fidelity shell --out " +
-                                (dir_ / "s.h5").string() + " --stop-after 3");
-  EXPECT_EQ(two.status, 2) << two.out;
-  EXPECT_NE(two.out.find("--stop-after"), std::string::npos) << two.out;
-  EXPECT_NE(two.out.find("keeps no checkpoint"), std::string::npos) << two.out;
   EXPECT_TRUE(fs::is_empty(dir_));
 }
 
@@ -242,6 +236,45 @@ TEST_F(Cli, ShellRunTurnsAFreeTubeWithItsBaseAndWritesTheTimeSeries) {
   EXPECT_NE(sb["lag_deg"][1], series["lag_deg"][1]);  // another scheme: another first step
 }
 
+/// `run --out out --stop-after stop` (its checkpoint's partial results readable), then
+/// `before_resume`, then the same with --resume, whose results come back in `resumed`.
+void stop_and_resume(const std::string& run, const fs::path& out, int stop,
+                     ctrfe::RunResult& resumed, const std::function<void()>& before_resume = {}) {
+  fs::path checkpoint = out;
+  checkpoint.replace_extension(".checkpoint.h5");
+  const Outcome first =
+      run_ctrfe(run + " --out " + out.string() + " --stop-after " + std::to_string(stop));
+  ASSERT_EQ(first.status, 0) << first.out;
+  EXPECT_FALSE(fs::exists(out));
+  ASSERT_TRUE(fs::exists(checkpoint)) << first.out;
+  const ctrfe::RunResult partial = ctrfe::read_results(checkpoint.string());
+  ASSERT_FALSE(partial.time_series.empty());
+  EXPECT_EQ(partial.time_series.front().values.size(), std::size_t(stop) + 1);
+  if (before_resume) before_resume();
+  const Outcome second = run_ctrfe(run + " --out " + out.string() + " --resume");
+  ASSERT_EQ(second.status, 0) << second.out;
+  EXPECT_NE(second.out.find("resuming from"), std::string::npos) << second.out;
+  EXPECT_FALSE(fs::exists(checkpoint));
+  resumed = ctrfe::read_results(out.string());
+}
+
+/// A resumed run's results against the uninterrupted one's, to the bit: every time series
+/// column, each sweep's alpha(L) and tip, the centrelines.
+void expect_same_run(const ctrfe::RunResult& resumed, const ctrfe::RunResult& reference, int stop) {
+  ASSERT_EQ(resumed.time_series.size(), reference.time_series.size());
+  for (std::size_t c = 0; c < reference.time_series.size(); ++c) {
+    EXPECT_EQ(resumed.time_series[c].name, reference.time_series[c].name);
+    EXPECT_EQ(resumed.time_series[c].values, reference.time_series[c].values)
+        << reference.time_series[c].name << ", stopped after " << stop;
+  }
+  ASSERT_EQ(resumed.sweeps.size(), reference.sweeps.size());
+  for (std::size_t k = 0; k < reference.sweeps.size(); ++k) {
+    EXPECT_EQ(resumed.sweeps[k].alpha_L_deg, reference.sweeps[k].alpha_L_deg);
+    EXPECT_EQ(resumed.sweeps[k].tip_position, reference.sweeps[k].tip_position);
+  }
+  EXPECT_EQ(resumed.backbones.size(), reference.backbones.size());
+}
+
 // A shell run stopped with a checkpoint (--stop-after) and resumed (--resume) repeats the
 // uninterrupted run to the bit: the schemes are one-step methods and the checkpoint holds the
 // configuration and the rates at the step (no step was cut: the step size is nominal). Stopped
@@ -255,45 +288,48 @@ TEST_F(Cli, ShellRunStoppedAndResumedRepeatsTheUninterruptedRun) {
   const fs::path full = dir_ / "full.h5";
   ASSERT_EQ(run_ctrfe("run " + scene("tube_turn") + s + " --out " + full.string()).status, 0);
   const ctrfe::RunResult reference = ctrfe::read_results(full.string());
+  ASSERT_EQ(reference.sweeps.size(), 2u);
   for (int stop : {12, 25}) {
     const fs::path out = dir_ / ("part" + std::to_string(stop) + ".h5");
-    const fs::path checkpoint = dir_ / ("part" + std::to_string(stop) + ".checkpoint.h5");
-    const Outcome first = run_ctrfe("run " + scene("tube_turn") + s + " --out " + out.string() +
-                                    " --stop-after " + std::to_string(stop));
-    ASSERT_EQ(first.status, 0) << first.out;
-    EXPECT_FALSE(fs::exists(out));
-    ASSERT_TRUE(fs::exists(checkpoint)) << first.out;
-    const ctrfe::RunResult partial = ctrfe::read_results(checkpoint.string());
-    ASSERT_FALSE(partial.time_series.empty());
-    EXPECT_EQ(partial.time_series.front().values.size(), std::size_t(stop) + 1);
-    // Another run's overrides cannot resume it.
-    const Outcome other = run_ctrfe("run " + scene("tube_turn") + s +
-                                    " --set shell.n_circ=9 --out " + out.string() + " --resume");
-    EXPECT_EQ(other.status, 2) << other.out;
-    EXPECT_NE(other.out.find("another scene"), std::string::npos) << other.out;
-    const Outcome second =
-        run_ctrfe("run " + scene("tube_turn") + s + " --out " + out.string() + " --resume");
-    ASSERT_EQ(second.status, 0) << second.out;
-    EXPECT_NE(second.out.find("resuming from"), std::string::npos) << second.out;
-    EXPECT_FALSE(fs::exists(checkpoint));
-    const ctrfe::RunResult resumed = ctrfe::read_results(out.string());
-    ASSERT_EQ(resumed.time_series.size(), reference.time_series.size());
-    for (std::size_t c = 0; c < reference.time_series.size(); ++c) {
-      EXPECT_EQ(resumed.time_series[c].name, reference.time_series[c].name);
-      EXPECT_EQ(resumed.time_series[c].values, reference.time_series[c].values)
-          << reference.time_series[c].name << ", stopped after " << stop;
-    }
-    ASSERT_EQ(resumed.sweeps.size(), 2u);
-    for (std::size_t k = 0; k < 2; ++k) {
-      EXPECT_EQ(resumed.sweeps[k].alpha_L_deg, reference.sweeps[k].alpha_L_deg);
-      EXPECT_EQ(resumed.sweeps[k].tip_position, reference.sweeps[k].tip_position);
-    }
-    EXPECT_EQ(resumed.backbones.size(), reference.backbones.size());
+    ctrfe::RunResult resumed;
+    stop_and_resume("run " + scene("tube_turn") + s, out, stop, resumed, [&] {
+      // Another run's overrides cannot resume it.
+      const Outcome other = run_ctrfe("run " + scene("tube_turn") + s +
+                                      " --set shell.n_circ=9 --out " + out.string() + " --resume");
+      EXPECT_EQ(other.status, 2) << other.out;
+      EXPECT_NE(other.out.find("another scene"), std::string::npos) << other.out;
+    });
+    expect_same_run(resumed, reference, stop);
   }
   const Outcome none = run_ctrfe("run " + scene("tube_turn") + s + " --out " +
                                  (dir_ / "none.h5").string() + " --resume");
   EXPECT_EQ(none.status, 2) << none.out;
   EXPECT_NE(none.out.find("no checkpoint"), std::string::npos) << none.out;
+}
+
+// A robot's shell run stopped with a checkpoint and resumed repeats the uninterrupted run to the
+// bit, as the one-tube run does (above): the checkpoint holds both shells' configurations, the
+// rates, the contact's multipliers (the pair's and the primal-dual iteration's) and the steps'
+// angles, torque and input work, and the resumed run assembles the robot again (deterministic).
+// Robot C cut to 40 mm, 6 deg and back in 2 deg steps; stopped in the CW sweep and in the CCW one.
+TEST_F(Cli, RobotRunStoppedAndResumedRepeatsTheUninterruptedRun) {
+  const std::string s =
+      " --fidelity shell --no-plot --set tubes[0].segments[0].length=40.0"
+      " --set tubes[1].segments[1].length=40.0 --set actuation.to_deg=6.0"
+      " --set actuation.step_deg=2.0";
+  const fs::path full = dir_ / "full.h5";
+  const Outcome whole = run_ctrfe("run " + scene("robot_c") + s + " --out " + full.string());
+  ASSERT_EQ(whole.status, 0) << whole.out;
+  const ctrfe::RunResult reference = ctrfe::read_results(full.string());
+  ASSERT_EQ(reference.sweeps.size(), 2u);
+  for (int stop : {2, 4}) {
+    ctrfe::RunResult resumed;
+    stop_and_resume("run " + scene("robot_c") + s, dir_ / ("part" + std::to_string(stop) + ".h5"),
+                    stop, resumed);
+    expect_same_run(resumed, reference, stop);
+    EXPECT_EQ(resumed.surfaces.snapshots.size(), reference.surfaces.snapshots.size());
+    EXPECT_EQ(resumed.reference_fidelity, "kinematic");
+  }
 }
 
 TEST_F(Cli, ValidateAndPlot) {

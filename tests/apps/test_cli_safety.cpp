@@ -230,6 +230,40 @@ TEST_F(Cli, ShellRunInterruptedLeavesACheckpointAndRefusesASecondWriter) {
   EXPECT_EQ(ctrfe::first_non_finite(ctrfe::read_results(out.string())), std::nullopt);
 }
 
+// SIGINT during a robot's actuation: as a one-tube run, the checkpoint at the next step, exit
+// 130, then --resume finishes it (robot C cut to 40 mm, 12 deg in 2 deg steps).
+TEST_F(Cli, RobotRunInterruptedLeavesACheckpointAndResumes) {
+  const fs::path out = dir_ / "robot.h5";
+  std::vector<std::string> args{"run",   scene("robot_c"), "--fidelity", "shell",
+                                "--out", out.string(),     "--no-plot"};
+  std::string sets;
+  for (const std::string s :
+       {"tubes[0].segments[0].length=40.0", "tubes[1].segments[1].length=40.0",
+        "actuation.to_deg=12.0", "actuation.step_deg=2.0"}) {
+    args.push_back("--set");
+    args.push_back(s);
+    sets += " --set " + s;
+  }
+  const Child c = spawn_ctrfe(args, dir_ / "log");
+  ASSERT_TRUE(wait_for_text(c, "[shell] step 2/", 120s)) << read_file(dir_ / "log");
+  kill(c.pid, SIGINT);
+  const int status = wait_for(c, 120s);
+  const std::string log = read_file(dir_ / "log");
+  ASSERT_EQ(status, 130) << log;
+  EXPECT_TRUE(contains(log, "interrupted by SIGINT")) << log;
+  EXPECT_EQ(entries(dir_), (std::vector<std::string>{"log", "robot.checkpoint.h5"}));
+  const Outcome resumed = run_ctrfe("run " + scene("robot_c") + " --fidelity shell --out " +
+                                    out.string() + sets + " --no-plot --resume");
+  ASSERT_EQ(resumed.status, 0) << resumed.out;
+  EXPECT_TRUE(contains(resumed.out, "resuming from")) << resumed.out;
+  EXPECT_EQ(entries(dir_),
+            (std::vector<std::string>{"log", "robot.h5", "robot.surfaces.xdmf", "robot.xdmf"}));
+  const ctrfe::RunResult r = ctrfe::read_results(out.string());
+  EXPECT_EQ(ctrfe::first_non_finite(r), std::nullopt);
+  ASSERT_EQ(r.sweeps.size(), 2u);
+  EXPECT_DOUBLE_EQ(r.sweeps[0].alpha_m_deg.back(), 12.0);
+}
+
 TEST_F(Cli, KinematicRunInterruptedWritesNothing) {
   // A long kinematic run: 0.05 deg steps and the finest phase step (about ten seconds).
   const Child c =
