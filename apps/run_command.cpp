@@ -90,13 +90,16 @@ class ShellProgressPrinter {
   void operator()(const drivers::ShellProgress& p) {
     const double eta = eta_(p.time, p.end_time, p.elapsed_s);
     const bool last = p.time >= p.end_time - 1e-12;
-    if (p.step > 0 && !last && p.elapsed_s - last_print_ < 1.0) return;
+    // A step that was cut is always shown, with why: the run is slowing down.
+    if (p.step > 0 && !last && p.cuts == 0 && p.elapsed_s - last_print_ < 1.0) return;
     last_print_ = p.elapsed_s;
     std::fprintf(stderr,
                  "[shell] step %ld/%ld  t %.4f/%.4f s  alpha_m %.2f deg  alpha_L %.2f deg  "
                  "Newton %d  Krylov %ld  cuts %d  elapsed %.1f s  ETA %.1f s\n",
                  p.step, p.nominal_steps, p.time, p.end_time, p.alpha_m_deg, p.alpha_L_deg,
                  p.newton_iterations, p.krylov_iterations, p.cuts, p.elapsed_s, eta);
+    if (p.cuts > 0 && !p.cut_reason.empty())
+      std::fprintf(stderr, "[shell]   last cut: %s\n", p.cut_reason.c_str());
   }
 
  private:

@@ -188,6 +188,7 @@ RunResult run_robot(const Scene& scene, const RobotRunControl& control) {
       p.alpha_L_deg = s.alpha_L_deg;
       p.newton_iterations = s.newton;
       p.cuts = s.cuts;
+      p.cut_reason = s.cut_reason;
       p.elapsed_s = elapsed();
       control.progress(p);
     }

@@ -172,6 +172,7 @@ RunResult run_shell(const Scene& scene, const ShellRunControl& control) {
       pr.newton_iterations = rec.newton_iterations;
       pr.krylov_iterations = krylov;
       pr.cuts = rec.cuts;
+      if (rec.cuts > 0) pr.cut_reason = ti.totals().last_failure;
       pr.elapsed_s = elapsed();
       control.progress(pr);
     }

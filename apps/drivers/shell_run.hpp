@@ -51,6 +51,7 @@ struct ShellProgress {
   int newton_iterations = 0;   ///< this step
   long krylov_iterations = 0;  ///< this step
   int cuts = 0;                ///< this step
+  std::string cut_reason;      ///< why the last failed attempt failed (cuts > 0)
   double elapsed_s = 0.0;      ///< wall time so far
 };
 
