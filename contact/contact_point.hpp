@@ -38,6 +38,9 @@ struct ContactPoint {
   double gap = 0.0;     ///< g [mm], > 0 open
   double lambda = 0.0;  ///< multiplier (the node's normal contact force) [N]
   Eigen::Vector3d normal = Eigen::Vector3d::Zero();
+  /// dn / d(relative motion) (Projection::normal_rate): the normal's variation, for the
+  /// geometric part of the contact tangent (TubePairDynamics, ContactDissipationOptions).
+  Eigen::Matrix3d normal_rate = Eigen::Matrix3d::Zero();
   ConstraintFunction cf;  ///< w and its derivatives at (gap, lambda)
   int count = 0;          ///< entries of the gradient row: 5 (1 + face nodes)
   std::array<std::size_t, 35> dof{};

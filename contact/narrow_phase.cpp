@@ -290,6 +290,18 @@ Projection project_along_normals(const Eigen::Vector3d& y_s, const Face& face,
     if (outside_distance(face.type, xi) > options.give_up_outside) break;
   }
   finish(out, y_s, face, p, xi, nf.n, converged, options);
+  if (converged) {
+    // dy_s = J (dxi, dg) at the solution, so dxi = (J^-1)_{0:2} dy_s and dn = [n_1 n_2] dxi.
+    Eigen::Matrix3d J;
+    J.col(0) = p.x1 + g * nf.n1;
+    J.col(1) = p.x2 + g * nf.n2;
+    J.col(2) = nf.n;
+    const Eigen::Matrix3d Jinv = J.inverse();
+    Eigen::Matrix<double, 3, 2> dn;
+    dn.col(0) = nf.n1;
+    dn.col(1) = nf.n2;
+    out.normal_rate = dn * Jinv.topRows<2>();
+  }
   return out;
 }
 
@@ -403,7 +415,7 @@ GapSecondVariation gap_second_variation(const Projection& p, const Face& face) {
 namespace {
 
 // A Projection packed for the narrow phase's kernel: its reals and integers in fixed slots.
-constexpr std::size_t kReals = 24, kInts = 8;
+constexpr std::size_t kReals = 33, kInts = 8;
 
 CTRFE_DEVICE_FUNCTION inline void pack(const Projection& p, const exec::View<double**>& real,
                                        const exec::View<int**>& ints, std::size_t i) {
@@ -422,6 +434,8 @@ CTRFE_DEVICE_FUNCTION inline void pack(const Projection& p, const exec::View<dou
   real(i, r++) = p.outside_by;
   for (std::size_t a = 0; a < 6; ++a) real(i, r++) = p.N[a];
   real(i, r++) = p.taper;
+  for (int a = 0; a < 3; ++a)
+    for (int b = 0; b < 3; ++b) real(i, r++) = p.normal_rate(a, b);
   ints(i, 4) = static_cast<int>(p.status);
   ints(i, 5) = p.iterations;
   ints(i, 6) = p.nodes;
@@ -448,6 +462,8 @@ Projection unpack(const exec::View<double**>::HostMirror& real,
   p.outside_by = real(i, r++);
   for (std::size_t a = 0; a < 6; ++a) p.N[a] = real(i, r++);
   p.taper = real(i, r++);
+  for (int a = 0; a < 3; ++a)
+    for (int b = 0; b < 3; ++b) p.normal_rate(a, b) = real(i, r++);
   p.status = static_cast<ProjectionStatus>(ints(i, 4));
   p.iterations = ints(i, 5);
   p.nodes = ints(i, 6);

@@ -98,6 +98,11 @@ struct Projection {
   int nodes = 0;               ///< face nodes
   std::array<double, 6> N{};   ///< N_a(xi): the weights of the face nodes in x(xi)
   bool along_normals = false;  ///< from project_along_normals (n the field's, not the face's)
+  /// Along the normal field: dn/dy_s, the contact normal's rate as the contactor point moves
+  /// relative to the face (n_{,alpha} dxi_alpha / dy_s from the projection's Jacobian [b_1,
+  /// b_2, n]), the field's shape operator seen from the contactor: on a bore of radius R about
+  /// e_z, -e_theta e_theta^T / R. Zero for the other projections.
+  Eigen::Matrix3d normal_rate = Eigen::Matrix3d::Zero();
   /// The contact point's weight in (0, 1]: 1 on the face, less at the `fringe` (the law's
   /// regularisation, eps_N or k_p, is scaled by it).
   double taper = 1.0;

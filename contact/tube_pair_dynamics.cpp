@@ -360,6 +360,11 @@ void TubePairDynamics::damping_force(const Vector& v, const Vector& d) {
   pair_.rows().add_dissipation_force(law(), v, d);
 }
 
+Mat3 TubePairDynamics::normal_rate_tangent(const ContactPoint& p) const {
+  const double lambda = primal_dual() ? p.cf.predicted_multiplier(p.lambda, 0.0) : p.lambda;
+  return -0.5 * lambda * (p.normal_rate + p.normal_rate.transpose());
+}
+
 void TubePairDynamics::apply(dynamics::Operator op, const Vector& x, const Vector& y) const {
   if (op == dynamics::Operator::damping) {
     solvers::blas::fill(0.0, y);  // the contact's alone
@@ -372,14 +377,49 @@ void TubePairDynamics::apply(dynamics::Operator op, const Vector& x, const Vecto
   join(yo_, yi_, y);
   if (op == dynamics::Operator::mass) return;
   pair_.rows().add_stiffness(x, y);
+  if (!options_.normal_rate_stiffness) return;
+  // On the host (a few hundred points of 35 entries), through mirrors of x and y.
+  const auto xh = exec::create_mirror_view(x);
+  const auto yh = exec::create_mirror_view(y);
+  exec::deep_copy(xh, x);
+  exec::deep_copy(yh, y);
+  for (const ContactPoint& p : pair_.contacts()) {
+    if (!p.found) continue;
+    const auto B = motion_matrix(p);
+    Eigen::VectorXd xp(p.count);
+    for (int k = 0; k < p.count; ++k) xp(k) = xh(p.dof[static_cast<std::size_t>(k)]);
+    const Eigen::VectorXd yp = B.transpose() * (normal_rate_tangent(p) * (B * xp));
+    for (int k = 0; k < p.count; ++k)
+      if (!is_fixed(p.dof[static_cast<std::size_t>(k)]))
+        yh(p.dof[static_cast<std::size_t>(k)]) += yp(k);
+  }
+  exec::deep_copy(y, yh);
 }
 
 dynamics::SparseMatrix TubePairDynamics::assemble(dynamics::Operator op) const {
   switch (op) {
     case dynamics::Operator::mass:
       return block_diagonal_matrix(outer_.assemble(op), inner_.assemble(op));
-    case dynamics::Operator::stiffness:
-      return pair_.assemble();
+    case dynamics::Operator::stiffness: {
+      dynamics::SparseMatrix k = pair_.assemble();
+      if (!options_.normal_rate_stiffness) return k;
+      std::vector<Eigen::Triplet<double>> t;
+      for (const ContactPoint& p : pair_.contacts()) {
+        if (!p.found) continue;
+        const auto B = motion_matrix(p);
+        const Eigen::MatrixXd c = B.transpose() * normal_rate_tangent(p) * B;
+        for (int i = 0; i < p.count; ++i)
+          for (int j = 0; j < p.count; ++j) {
+            const std::size_t di = p.dof[static_cast<std::size_t>(i)],
+                              dj = p.dof[static_cast<std::size_t>(j)];
+            if (c(i, j) != 0.0 && !is_fixed(di) && !is_fixed(dj))
+              t.emplace_back(static_cast<int>(di), static_cast<int>(dj), c(i, j));
+          }
+      }
+      dynamics::SparseMatrix g(k.rows(), k.cols());
+      g.setFromTriplets(t.begin(), t.end());
+      return k + g;
+    }
     case dynamics::Operator::damping:
       break;
   }
@@ -412,6 +452,25 @@ exec::View<double***> TubePairDynamics::block_diagonal(dynamics::Operator op) co
     exec::View<double***> blocks =
         stacked(pair_.outer().block_diagonal(), pair_.inner().block_diagonal());
     pair_.rows().add_stiffness_blocks(blocks);
+    if (options_.normal_rate_stiffness) {
+      const auto bh = exec::create_mirror_view(blocks);
+      exec::deep_copy(bh, blocks);
+      for (const ContactPoint& p : pair_.contacts()) {
+        if (!p.found) continue;
+        const auto B = motion_matrix(p);
+        const Mat3 T = normal_rate_tangent(p);
+        for (int b = 0; b < node_blocks(p); ++b) {
+          const auto Bb = B.middleCols(5 * b, 5);
+          const Eigen::Matrix<double, 5, 5> c = Bb.transpose() * T * Bb;
+          const std::size_t d0 = p.dof[static_cast<std::size_t>(5 * b)];
+          for (int i = 0; i < 5; ++i)
+            for (int j = 0; j < 5; ++j)
+              if (!is_fixed(d0 + std::size_t(i)) && !is_fixed(d0 + std::size_t(j)))
+                bh(d0 / 5, std::size_t(i), std::size_t(j)) += c(i, j);
+        }
+      }
+      exec::deep_copy(blocks, bh);
+    }
     return blocks;
   }
   exec::View<double***> blocks("pair_dynamics::blocks", dofs() / 5, 5, 5);

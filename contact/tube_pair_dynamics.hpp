@@ -111,6 +111,13 @@ struct ContactDissipationOptions {
   /// iterations; 100: 263 iterations to 40 deg (1e4: cuts there); 10: 30 steps, no cut, 362; 3:
   /// 346 (docs/robots.md).
   double dual_band = 10.0;
+  /// The contact normal's own variation in the stiffness: -lambda B_i^T sym(dn/dy) B_i per
+  /// contact point (ContactPoint::normal_rate; the force lambda n turns with the normal field
+  /// as the point slides: lambda / R across the bore's circle, positive, against the sliding),
+  /// the condensed multiplier's lambda^ with the primal-dual iteration. In assemble(), apply()
+  /// and block_diagonal() of the stiffness (on the host). Robot C cut to 60 mm, 0 -> 40 deg: 239
+  /// Newton iterations with it, 228 without (docs/robots.md): off by default.
+  bool normal_rate_stiffness = false;
 };
 
 class TubePairDynamics final : public dynamics::SecondOrderSystem {
@@ -182,6 +189,8 @@ class TubePairDynamics final : public dynamics::SecondOrderSystem {
   exec::View<double***> block_diagonal(dynamics::Operator op) const override;
 
  private:
+  /// -lambda sym(dn/dy) of a found contact point: the 3 x 3 of its normal-rate stiffness.
+  Eigen::Matrix3d normal_rate_tangent(const ContactPoint& p) const;
   /// dF_i/dv of contact point p at the relative velocity v (see the file comment).
   Eigen::Matrix3d dissipation_tangent(const ContactPoint& p, const Eigen::Vector3d& v) const;
   /// The dissipation options as the contact rows' kernels take them.

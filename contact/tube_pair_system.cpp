@@ -159,6 +159,7 @@ void TubePairSystem::update_contacts() {
       p.gap = c.projection.gap;
       p.taper = c.projection.taper;
       p.normal = c.projection.normal;
+      p.normal_rate = c.projection.normal_rate;
       const GapGradient gg = gap_gradient(c.projection);
       const Vec3& n = p.normal;
       // Row entries: node b's 5 DOFs. b = 0: the contactor node; b >= 1: the face's nodes.

@@ -85,6 +85,8 @@ int main(int argc, char** argv) {
       actuation.dissipation.keep_fraction = std::atof(argv[++i]);
     } else if (a == "--closest-point") {
       options.contact.projection.normal_field = false;
+    } else if (a == "--normal-rate") {
+      actuation.dissipation.normal_rate_stiffness = true;
     } else if (a == "--primal-dual") {
       actuation.dissipation.iteration = contact::ContactIteration::primal_dual;
     } else if (a == "--dual-band" && i + 1 < argc) {

@@ -109,6 +109,7 @@ DissipationResult check_dissipation(const DissipationSpec& spec) {
   d.damping_distance = spec.damping_distance;
   d.friction = spec.friction;
   d.friction_velocity = spec.friction_velocity;
+  d.normal_rate_stiffness = spec.normal_rate_stiffness;
   TubePairOptions co = contact_options(1e-5);
   co.geometric_stiffness = spec.geometric_stiffness;
   DynamicPair p(straight_pair_meshes(spec.clearance, spec.shift, spec.n_circ), true, co, d);

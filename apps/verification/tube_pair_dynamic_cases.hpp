@@ -29,6 +29,8 @@ struct DissipationSpec {
   Eigen::Vector3d velocity{0.3, -0.2, 1.0};               ///< V [mm/s]
   int tangent_trials = 3;
   bool geometric_stiffness = true;  ///< TubePairOptions::geometric_stiffness (stiffness checks)
+  /// ContactDissipationOptions::normal_rate_stiffness (stiffness checks)
+  bool normal_rate_stiffness = true;
 };
 struct DissipationResult {
   int found = 0, damped = 0;  ///< contact points; of which with s(g) > 0

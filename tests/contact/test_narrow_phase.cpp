@@ -319,6 +319,47 @@ TEST(NarrowPhase, NormalFieldGapVariesExactlyAlongTheNormal) {
   }
 }
 
+TEST(NarrowPhase, NormalFieldNormalRateMatchesFiniteDifferencesAndTheBoresCurvature) {
+  // Projection::normal_rate = dn/dy_s at fixed faces, from the projection's Jacobian. Against
+  // central differences of the projected normal in each direction (h = 1e-6: truncation
+  // O(h^2 |d2n|) ~ 1e-12, rounding 1e-16 / h ~ 1e-10: 1e-8), on the curved quad4 and tri6 faces.
+  for (const Face& f : curved_faces_with_normals()) {
+    Vec3 x, n;
+    const Eigen::Vector2d xi =
+        f.type == ElementType::quad4 ? Eigen::Vector2d(0.1, -0.3) : Eigen::Vector2d(0.3, 0.2);
+    field_at(f, xi, x, n);
+    const Vec3 y = x + 0.03 * n;
+    const Projection p = project_along_normals(y, f);
+    ASSERT_EQ(p.status, ProjectionStatus::inside);
+    const double h = 1e-6;
+    for (int d = 0; d < 3; ++d) {
+      const Vec3 e = Vec3::Unit(d);
+      const Vec3 fd = (project_along_normals(y + h * e, f).normal -
+                       project_along_normals(y - h * e, f).normal) /
+                      (2 * h);
+      EXPECT_LT((fd - p.normal_rate.col(d)).norm(), 1e-8) << d;
+    }
+  }
+  // On the 16-around MITC4 bore (R = 1.11, nodal normals radial), a point at a face's middle
+  // angle, radius r: the interpolated normals over the flat face, nbar(s) = -cos(a) e_r - (s / w)
+  // sin(a) e_theta (a = pi / 16, w = R sin a, s along the chord), turn by dn/ds = -e_theta / (R
+  // cos a) while the field line's point moves by dy/ds = 1 - g / (R cos a) along e_theta, so
+  // dn/dy = -e_theta e_theta^T / (R cos a - g) = -e_theta e_theta^T / r: the cylinder's own rate
+  // at the point's radius; radially and axially the normal does not turn. 1e-10 (the projection
+  // converged to 1e-13 in xi).
+  const int n = 16;
+  const double r = 1.095;
+  const mesh::ShellMesh m = straight_tube(1.22, 0.22, 10.0, n, 10, ElementType::quad4);
+  const ContactSurface bore(m, SurfaceSide::inner);
+  const Face f = bore.face(static_cast<std::size_t>(4 * n + 3));
+  const double phi = 3.5 * 2.0 * kPi / n;
+  const Vec3 er(std::cos(phi), std::sin(phi), 0.0), et(-std::sin(phi), std::cos(phi), 0.0);
+  const Projection p = project_along_normals(r * er + Vec3(0.0, 0.0, 4.5), f);
+  ASSERT_EQ(p.status, ProjectionStatus::inside);
+  const Eigen::Matrix3d expected = -et * et.transpose() / r;
+  EXPECT_LT((p.normal_rate - expected).norm(), 1e-10) << p.normal_rate;
+}
+
 // The distance from y to a tri6 face by sampling the parametric triangle (an oracle independent of
 // Newton): a 200 x 200 grid, then four zooms to +-2 cells of the best sample, 40 x 40 each. The
 // final spacing 1/200 (4/40)^4 = 5e-7 in xi (~5e-7 mm on these faces) bounds the sampling error by

@@ -36,7 +36,8 @@ namespace {
 // tangent against central differences of damping_force at that velocity, along random
 // directions: 1e-6 relative (the differences' truncation, h = 1e-6 |V|, on a force whose
 // curvature scale is eps_T); assemble() and block_diagonal() against apply(), for the damping and
-// for the stiffness with the geometric term (geometric_stiffness on).
+// for the stiffness with the geometric term (geometric_stiffness on) and the normal field's
+// rate (normal_rate_stiffness on).
 TEST(TubePairDynamics, DissipationIsEquation14PlusCoulombAtAPrescribedVelocity) {
   const DissipationResult r = check_dissipation(DissipationSpec{});
   std::printf(
