@@ -50,6 +50,8 @@ void save_robot_checkpoint(const std::string& path, const drivers::RobotCheckpoi
   d.arrays.push_back({"contact_had_contact", flags_as_doubles(a.contact.pair.had_contact)});
   d.arrays.push_back({"iteration_multiplier", a.contact.multiplier});
   d.arrays.push_back({"iteration_has_multiplier", flags_as_doubles(a.contact.has_multiplier)});
+  d.arrays.push_back({"previous_lambda", a.contact.previous_lambda});
+  d.arrays.push_back({"accepted_times", {a.contact.previous_time, a.contact.time}});
   // The accepted steps, one array per field the resumed run reads.
   std::vector<double> step, time, dt, leg, alpha_m, alpha_L, torque, work;
   for (const drivers::ActuationStep& s : a.history) {
@@ -99,6 +101,12 @@ drivers::RobotCheckpoint load_robot_checkpoint(const std::string& path) {
   a.contact.pair.had_contact = doubles_as_flags(d.at("contact_had_contact"));
   a.contact.multiplier = d.at("iteration_multiplier");
   a.contact.has_multiplier = doubles_as_flags(d.at("iteration_has_multiplier"));
+  a.contact.previous_lambda = d.at("previous_lambda");
+  const std::vector<double>& times = d.at("accepted_times");
+  if (times.size() != 2)
+    throw fail("accepted_times has " + std::to_string(times.size()) + " values, expected 2");
+  a.contact.previous_time = times[0];
+  a.contact.time = times[1];
   const std::vector<double>& step = d.at("history_step");
   const char* fields[] = {"history_time",        "history_dt",          "history_leg",
                           "history_alpha_m_deg", "history_alpha_L_deg", "history_motor_torque",

@@ -165,6 +165,13 @@ void TubePairDynamics::set_contact_state(const ContactState& s) {
         " iteration multipliers for " + std::to_string(s.pair.lambda.size()) + " contact points");
   multiplier_ = s.multiplier;
   has_multiplier_ = s.has_multiplier;
+  // The accepted state's record, as transport() left it there (so that the first evaluate
+  // does not start a new one).
+  accepted_found_ = s.pair.had_contact;
+  accepted_lambda_ = s.pair.lambda;
+  accepted_before_ = s.previous_lambda;
+  accepted_time_before_ = s.previous_time;
+  accepted_time_ = s.time;
 }
 
 void TubePairDynamics::set_increment(const Snapshot& start, const Vector& du) {
@@ -188,6 +195,12 @@ void TubePairDynamics::follow_correction(const Vector& delta, double fraction) {
       has_multiplier_[i] = p.found ? 1 : 0;
     }
     pair_.multiplier_increments(delta, step_lambda_);
+    if (guess_pending_) {
+      // The guess: the extrapolated multipliers, not the constraint's linearisation.
+      for (std::size_t i = 0; i < step_lambda_.size(); ++i)
+        step_lambda_[i] = guess_lambda_[i] - base_lambda_[i];
+      guess_pending_ = false;
+    }
     base_current_ = false;
   }
   for (std::size_t i = 0; i < multiplier_.size(); ++i)
@@ -217,6 +230,19 @@ void TubePairDynamics::place_multipliers() {
 
 bool TubePairDynamics::predict(const Snapshot& start, double t_previous, const Vector& du_previous,
                                double t, const Vector& du) {
+  const std::vector<ContactPoint>& cp = pair_.contacts();
+  if (primal_dual() && options_.extrapolate_multipliers && accepted_time_ > accepted_time_before_ &&
+      accepted_before_.size() == cp.size() && accepted_lambda_.size() == cp.size()) {
+    // The multipliers of the previous stage (the last evaluate's) moved at the last step's rate.
+    guess_lambda_.assign(cp.size(), 0.0);
+    const double dt = accepted_time_ - accepted_time_before_;
+    for (const ContactPoint& p : cp) {
+      const auto i = static_cast<std::size_t>(p.index);
+      const double rate = (accepted_lambda_[i] - accepted_before_[i]) / dt;
+      if (p.found) guess_lambda_[i] = std::max(0.0, p.lambda + rate * (t - t_previous));
+    }
+    guess_pending_ = true;
+  }
   const auto& s = dynamic_cast<const PairSnapshot&>(start);
   split(du_previous, xo_, xi_);
   split(du, yo_, yi_);
@@ -254,6 +280,9 @@ void TubePairDynamics::accept_contacts() {
     last_changes_ = ch;
     if (ch.lost > 0 || ch.unprojected > 0) events_.push_back(ch);
   }
+  accepted_before_ = accepted_lambda_;
+  accepted_time_before_ = accepted_time_;
+  accepted_time_ = outer_.time();
   accepted_found_.resize(cp.size());
   accepted_lambda_.resize(cp.size());
   for (const ContactPoint& p : cp) {

@@ -34,7 +34,10 @@
 /// lambda in one step, w being nearly linear in g there. Configurations with g_i <= 0 are
 /// evaluated, not rejected (w is defined for every g); the admissible step still keeps the open
 /// gaps in the linearisation. A point that gains a contact point starts at the pair's local
-/// multiplier.
+/// multiplier. A sub-step's guess (predict(), with dynamics::Predictor::system) moves the
+/// multipliers by their rate over the last accepted step (extrapolate_multipliers), as the
+/// constant-velocity guess moves the configuration: a gap of the guess is off by far more than
+/// the barrier's 1e-5 mm, so the constraint's linearisation there says little of the force.
 ///
 /// **Dissipation** (damping_force; has_damping() when any coefficient is > 0). Per contactor node
 /// i with a contact point, the relative velocity of the contact point v = B_i u_dot
@@ -118,6 +121,10 @@ struct ContactDissipationOptions {
   /// and block_diagonal() of the stiffness (on the host). Robot C cut to 60 mm, 0 -> 40 deg: 239
   /// Newton iterations with it, 228 without (docs/robots.md): off by default.
   bool normal_rate_stiffness = false;
+  /// primal_dual: predict() moves the multipliers by their rate over the last accepted step
+  /// (the file comment). Robot C cut to 60 mm, 0 -> 40 deg with Predictor::system: 151 Newton
+  /// iterations with, 228 without.
+  bool extrapolate_multipliers = true;
 };
 
 class TubePairDynamics final : public dynamics::SecondOrderSystem {
@@ -147,9 +154,14 @@ class TubePairDynamics final : public dynamics::SecondOrderSystem {
     TubePairSystem::ContactHistory pair;
     std::vector<double> multiplier;
     std::vector<char> has_multiplier;
+    /// The multipliers at the accepted state before (per contact point) and the two states'
+    /// times: their rate, for the next guess (extrapolate_multipliers).
+    std::vector<double> previous_lambda;
+    double previous_time = 0.0, time = 0.0;
   };
   ContactState contact_state() const {
-    return {pair_.contact_history(), multiplier_, has_multiplier_};
+    return {pair_.contact_history(), multiplier_,           has_multiplier_,
+            accepted_before_,        accepted_time_before_, accepted_time_};
   }
   /// Before the first evaluate of a resumed run, the shells' states restored.
   /// @throws std::invalid_argument if the sizes are not the pair's
@@ -226,6 +238,11 @@ class TubePairDynamics final : public dynamics::SecondOrderSystem {
   std::vector<char> has_multiplier_;
   std::vector<double> base_lambda_, step_lambda_;
   bool base_current_ = false;  // the pair's contact points are the next correction's base
+  // The multipliers of the last two accepted states (accepted_lambda_ the last's) and their
+  // times, and a sub-step guess's extrapolated multipliers waiting for follow_correction.
+  std::vector<double> accepted_before_, guess_lambda_;
+  double accepted_time_before_ = 0.0, accepted_time_ = 0.0;
+  bool guess_pending_ = false;
   /// Hands the iterate's multipliers to the pair at the configuration just evaluated.
   void place_multipliers();
   bool primal_dual() const { return options_.iteration == ContactIteration::primal_dual; }

@@ -10,7 +10,8 @@
 ///                             [--turn-step DEG] [--profile]]
 ///                             [--dynamic [--damping C] [--friction MU] [--max-tip-turn DEG]
 ///                             [--easy-iterations N] [--keep-fraction F] [--line-search]
-///                             [--primal-dual [--dual-band K]]]
+///                             [--barrier] [--dual-band K] [--no-extrapolation]
+///                             [--normal-rate]]
 ///
 /// --dynamic actuates the assembled robot in time (apps/drivers/robot_actuation.hpp) on the
 /// scene's [actuation] sweep (set its range with --set actuation.to_deg=...) at
@@ -49,7 +50,7 @@ int main(int argc, char** argv) {
         "[--symmetric] [--fringe-band MM] [--closest-point] [--turn "
         "DEG [--turn-step DEG] [--profile]] [--dynamic [--damping C] [--friction MU] "
         "[--max-tip-turn DEG] [--easy-iterations N] [--keep-fraction F] [--line-search] "
-        "[--primal-dual [--dual-band K]]]\n");
+        "[--barrier] [--dual-band K] [--no-extrapolation] [--normal-rate]]\n");
     return 2;
   }
   std::vector<Override> overrides{{"scene.fidelity", "\"shell\""}};
@@ -87,8 +88,10 @@ int main(int argc, char** argv) {
       options.contact.projection.normal_field = false;
     } else if (a == "--normal-rate") {
       actuation.dissipation.normal_rate_stiffness = true;
-    } else if (a == "--primal-dual") {
-      actuation.dissipation.iteration = contact::ContactIteration::primal_dual;
+    } else if (a == "--barrier") {
+      actuation.dissipation.iteration = contact::ContactIteration::barrier;
+    } else if (a == "--no-extrapolation") {
+      actuation.dissipation.extrapolate_multipliers = false;
     } else if (a == "--dual-band" && i + 1 < argc) {
       actuation.dissipation.dual_band = std::atof(argv[++i]);
     } else if (a == "--line-search") {

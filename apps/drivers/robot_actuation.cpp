@@ -116,6 +116,7 @@ ActuationReport actuate_robot(AssembledRobot& r, const RobotActuationOptions& o)
   opt.stepping = o.stepping;
   opt.record_series = false;
   opt.rayleigh = o.rayleigh;
+  opt.predictor = o.predictor;
   dynamics::TimeIntegrator ti(system, dynamics::make_scheme(o.scheme, o.scheme_parameters), opt);
 
   const auto wall_start = std::chrono::steady_clock::now();

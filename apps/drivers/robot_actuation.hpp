@@ -107,6 +107,9 @@ struct RobotActuationOptions {
                                  .line_search = false,
                                  .max_backtracks = 6};
   dynamics::StepControl stepping{.max_cuts = 10, .easy_iterations = 8, .grow_after = 2};
+  /// System: the contact's multipliers extrapolated in time with the configuration's
+  /// constant-velocity guess (TubePairDynamics::predict; the tubes' own predictors add nothing).
+  dynamics::Predictor predictor = dynamics::Predictor::system;
   std::string scheme = "bathe";  ///< core/dynamics make_scheme names
   dynamics::SchemeParameters scheme_parameters;
   dynamics::RayleighDamping rayleigh;                 ///< on top of the contact's dissipation
