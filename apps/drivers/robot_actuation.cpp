@@ -10,6 +10,7 @@
 
 #include "apps/drivers/robot_turn.hpp"
 #include "core/dynamics/schemes.hpp"
+#include "core/exec/view.hpp"
 #include "kernels/shell/shell_dynamics.hpp"
 #include "kernels/shell/shell_mass.hpp"
 
@@ -195,22 +196,17 @@ ActuationReport actuate_robot(AssembledRobot& r, const RobotActuationOptions& o)
       here.history = rep.steps;
       here.outer = r.outer->save();
       here.inner = r.inner->save();
-      const dynamics::Vector &v = ti.velocity(), &a = ti.acceleration();
-      here.velocity.assign(v.data(), v.data() + v.size());
-      here.acceleration.assign(a.data(), a.data() + a.size());
+      here.velocity = exec::host_copy(ti.velocity());
+      here.acceleration = exec::host_copy(ti.acceleration());
       here.contact = system.contact_state();
       o.checkpoint(here);
     }
   };
   if (from) {
-    dynamics::Vector v("v", system.dofs()), a("a", system.dofs());
-    for (std::size_t i = 0; i < system.dofs(); ++i) {
-      v(i) = from->velocity[i];
-      a(i) = from->acceleration[i];
-    }
     // Initialize records the resumed state again, history's last step: not into the steps.
     const auto on_step = std::move(ti.on_step);
-    ti.initialize(from->time, v, a);
+    ti.initialize(from->time, exec::device_copy("v", from->velocity),
+                  exec::device_copy("a", from->acceleration));
     ti.on_step = on_step;
   } else {
     ti.initialize(legs.front().t0);

@@ -13,6 +13,7 @@
 #include "core/dynamics/schemes.hpp"
 #include "core/dynamics/time_integrator.hpp"
 #include "core/exec/execution_space.hpp"
+#include "core/exec/view.hpp"
 #include "core/mesh/tube_mesh.hpp"
 #include "core/model/shell_mesh_plan.hpp"
 #include "kernels/shell/rod_coarse_space.hpp"
@@ -192,9 +193,8 @@ RunResult run_shell(const Scene& scene, const ShellRunControl& control) {
       ck.unwrapped = unwrapped;
       ck.last_backbone = last_backbone;
       ck.state = shell.save();
-      ck.velocity.assign(ti.velocity().data(), ti.velocity().data() + ti.velocity().size());
-      ck.acceleration.assign(ti.acceleration().data(),
-                             ti.acceleration().data() + ti.acceleration().size());
+      ck.velocity = exec::host_copy(ti.velocity());
+      ck.acceleration = exec::host_copy(ti.acceleration());
       ck.partial = result;
       ck.partial.wall_s = elapsed() + (resume ? resume->partial.wall_s : 0.0);
       control.checkpoint(ck);
@@ -212,15 +212,12 @@ RunResult run_shell(const Scene& scene, const ShellRunControl& control) {
       result.sweeps.reserve(legs.size());
       sweep = &result.sweeps[leg];
       shell.restore(resume->state);
-      dynamics::Vector v("v", shell.dofs()), a("a", shell.dofs());
       if (resume->velocity.size() != shell.dofs() || resume->acceleration.size() != shell.dofs())
         throw std::invalid_argument("the checkpoint's state is of another mesh");
-      for (std::size_t i = 0; i < shell.dofs(); ++i) {
-        v(i) = resume->velocity[i];
-        a(i) = resume->acceleration[i];
-      }
       const auto on_step = std::move(ti.on_step);
-      ti.initialize(resume->time, v, a);  // records the state again: not into the results
+      // Records the state again: not into the results.
+      ti.initialize(resume->time, exec::device_copy("v", resume->velocity),
+                    exec::device_copy("a", resume->acceleration));
       ti.on_step = on_step;
     } else {
       if (leg == 0) {

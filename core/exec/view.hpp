@@ -391,4 +391,13 @@ View<T*> device_copy(const char* label, const std::vector<T>& host) {
   return v;
 }
 
+/// The values of the rank-1 View v on the host (through its mirror), the reverse of
+/// device_copy: what a checkpoint keeps of a solver's vector.
+template <class T, class L, class M>
+std::vector<std::remove_const_t<T>> host_copy(const View<T*, L, M>& v) {
+  const auto mirror = create_mirror_view(v);
+  deep_copy(mirror, v);
+  return std::vector<std::remove_const_t<T>>(mirror.data(), mirror.data() + mirror.size());
+}
+
 }  // namespace ctrfe::exec
