@@ -40,6 +40,21 @@ Eigen::Matrix<double, 3, Eigen::Dynamic> motion_matrix(const ContactPoint& p) {
   return B;
 }
 
+/// B^T T B of contact point p (B its motion_matrix) as triplets over its row's DOFs, the
+/// entries at DOFs `keep` admits.
+template <class Keep>
+void push_motion_triplets(const ContactPoint& p, const Eigen::Matrix<double, 3, Eigen::Dynamic>& B,
+                          const Mat3& T, Keep keep, std::vector<Eigen::Triplet<double>>& t) {
+  const Eigen::MatrixXd c = B.transpose() * T * B;
+  for (int i = 0; i < p.count; ++i)
+    for (int j = 0; j < p.count; ++j) {
+      const std::size_t di = p.dof[static_cast<std::size_t>(i)],
+                        dj = p.dof[static_cast<std::size_t>(j)];
+      if (c(i, j) != 0.0 && keep(di) && keep(dj))
+        t.emplace_back(static_cast<int>(di), static_cast<int>(dj), c(i, j));
+    }
+}
+
 Eigen::SparseMatrix<double> block_diagonal_matrix(const Eigen::SparseMatrix<double>& a,
                                                   const Eigen::SparseMatrix<double>& b) {
   std::vector<Eigen::Triplet<double>> t;
@@ -433,18 +448,9 @@ dynamics::SparseMatrix TubePairDynamics::assemble(dynamics::Operator op) const {
       dynamics::SparseMatrix k = pair_.assemble();
       if (!options_.normal_rate_stiffness) return k;
       std::vector<Eigen::Triplet<double>> t;
-      for (const ContactPoint& p : pair_.contacts()) {
-        if (!p.found) continue;
-        const auto B = motion_matrix(p);
-        const Eigen::MatrixXd c = B.transpose() * normal_rate_tangent(p) * B;
-        for (int i = 0; i < p.count; ++i)
-          for (int j = 0; j < p.count; ++j) {
-            const std::size_t di = p.dof[static_cast<std::size_t>(i)],
-                              dj = p.dof[static_cast<std::size_t>(j)];
-            if (c(i, j) != 0.0 && !is_fixed(di) && !is_fixed(dj))
-              t.emplace_back(static_cast<int>(di), static_cast<int>(dj), c(i, j));
-          }
-      }
+      const auto free = [this](std::size_t d) { return !is_fixed(d); };  // k is masked
+      for (const ContactPoint& p : pair_.contacts())
+        if (p.found) push_motion_triplets(p, motion_matrix(p), normal_rate_tangent(p), free, t);
       dynamics::SparseMatrix g(k.rows(), k.cols());
       g.setFromTriplets(t.begin(), t.end());
       return k + g;
@@ -461,12 +467,8 @@ dynamics::SparseMatrix TubePairDynamics::assemble(dynamics::Operator op) const {
     const auto B = motion_matrix(p);
     Eigen::VectorXd vp(p.count);
     for (int k = 0; k < p.count; ++k) vp(k) = v(p.dof[static_cast<std::size_t>(k)]);
-    const Eigen::MatrixXd c = B.transpose() * dissipation_tangent(p, B * vp) * B;
-    for (int i = 0; i < p.count; ++i)
-      for (int j = 0; j < p.count; ++j)
-        if (c(i, j) != 0.0)
-          t.emplace_back(static_cast<int>(p.dof[static_cast<std::size_t>(i)]),
-                         static_cast<int>(p.dof[static_cast<std::size_t>(j)]), c(i, j));
+    push_motion_triplets(
+        p, B, dissipation_tangent(p, B * vp), [](std::size_t) { return true; }, t);
   }
   const auto n = static_cast<int>(dofs());
   dynamics::SparseMatrix m(n, n);

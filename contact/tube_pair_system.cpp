@@ -584,11 +584,11 @@ void TubePairSystem::multiplier_increments(const Vector& du, std::vector<double>
 }
 
 void TubePairSystem::update(const Vector& du, double step) {
+  multiplier_increments(du, dlambda_);
   for (const ContactPoint& p : contacts_) {
     if (!p.found) continue;
-    const double dlambda =
-        p.cf.predicted_multiplier(p.lambda, predicted_gap_change(p, du)) - p.lambda;
-    lambda_[static_cast<std::size_t>(p.index)] = std::max(0.0, p.lambda + step * dlambda);
+    const auto i = static_cast<std::size_t>(p.index);
+    lambda_[i] = std::max(0.0, p.lambda + step * dlambda_[i]);
   }
   Vector uo("pair::duo", outer_.dofs()), ui("pair::dui", inner_.dofs());
   take_part(du, 0, uo);

@@ -303,6 +303,7 @@ class TubePairSystem {
   std::unique_ptr<BroadPhase> broad_;          // inner nodes against bore faces
   std::unique_ptr<BroadPhase> broad_swapped_;  // symmetric: bore nodes against inner faces
   std::vector<double> lambda_;                 // per contact point (index)
+  std::vector<double> dlambda_;                // update()'s multiplier increments (work)
   std::vector<char> had_contact_;  // per contact point: found at the last update_contacts
   std::vector<ContactPoint> contacts_;
   std::vector<Eigen::MatrixXd> hessian_;  // per contact point: d2g/du2 (geometric_stiffness)
