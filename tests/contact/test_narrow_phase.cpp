@@ -287,6 +287,21 @@ TEST(NarrowPhase, NormalFieldIsContinuousAcrossFaceEdgesWhereTheFacesNormalJumps
     }
 }
 
+/// A point 0.03 off a curved face along its normal field (at xi = (0.1, -0.3) on a quad4, (0.3,
+/// 0.2) on a tri6), the field's normal there, and the point's projection along the field.
+struct FieldPoint {
+  Vec3 y, n;
+  Projection projection;
+};
+FieldPoint point_off_face(const Face& f) {
+  Vec3 x, n;
+  const Eigen::Vector2d xi =
+      f.type == ElementType::quad4 ? Eigen::Vector2d(0.1, -0.3) : Eigen::Vector2d(0.3, 0.2);
+  field_at(f, xi, x, n);
+  const Vec3 y = x + 0.03 * n;
+  return {y, n, project_along_normals(y, f)};
+}
+
 TEST(NarrowPhase, NormalFieldGapVariesExactlyAlongTheNormal) {
   // Moving the contactor by h n changes g by h, and moving face node a by h n changes it by
   // -N_a h: the variation of y_s = x(xi) + g n(xi) at fixed nodal normals is
@@ -295,12 +310,9 @@ TEST(NarrowPhase, NormalFieldGapVariesExactlyAlongTheNormal) {
   // coefficients c_b n give those values along n (and leave out q's tangential part). Central
   // differences, h = 1e-6: truncation O(h^2 |d2g|) ~ 1e-12, rounding 1e-16 / h ~ 1e-10: 1e-8.
   for (const Face& f : curved_faces_with_normals()) {
-    Vec3 x, n;
-    const Eigen::Vector2d xi =
-        f.type == ElementType::quad4 ? Eigen::Vector2d(0.1, -0.3) : Eigen::Vector2d(0.3, 0.2);
-    field_at(f, xi, x, n);
-    const Vec3 y = x + 0.03 * n;
-    const Projection p = project_along_normals(y, f);
+    const FieldPoint at = point_off_face(f);
+    const Vec3 &y = at.y, &n = at.n;
+    const Projection& p = at.projection;
     ASSERT_EQ(p.status, ProjectionStatus::inside);
     const GapGradient G = gap_gradient(p);
     const double h = 1e-6;
@@ -324,12 +336,9 @@ TEST(NarrowPhase, NormalFieldNormalRateMatchesFiniteDifferencesAndTheBoresCurvat
   // central differences of the projected normal in each direction (h = 1e-6: truncation
   // O(h^2 |d2n|) ~ 1e-12, rounding 1e-16 / h ~ 1e-10: 1e-8), on the curved quad4 and tri6 faces.
   for (const Face& f : curved_faces_with_normals()) {
-    Vec3 x, n;
-    const Eigen::Vector2d xi =
-        f.type == ElementType::quad4 ? Eigen::Vector2d(0.1, -0.3) : Eigen::Vector2d(0.3, 0.2);
-    field_at(f, xi, x, n);
-    const Vec3 y = x + 0.03 * n;
-    const Projection p = project_along_normals(y, f);
+    const FieldPoint at = point_off_face(f);
+    const Vec3& y = at.y;
+    const Projection& p = at.projection;
     ASSERT_EQ(p.status, ProjectionStatus::inside);
     const double h = 1e-6;
     for (int d = 0; d < 3; ++d) {
